@@ -13,10 +13,10 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use smallsize::ai::{AiConfig, TeamAi};
 use smallsize::clock::{MonotonicClock, thread_cpu_time};
 use smallsize::game::{Division, Recording, quantile, record};
-use smallsize_protocol::Team;
+use smallsize_ai::{AiConfig, TeamAi};
+use smallsize_types::Team;
 
 const RECORD_S: f64 = 60.0;
 const PASSES: usize = 3;

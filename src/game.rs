@@ -5,22 +5,19 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use prost::Message;
-use smallsize_estimation::Pose;
-use smallsize_protocol::wire::{self, robot_move_command};
-use smallsize_protocol::{
-    Command, RefereeState, Stage, Team, TeamInfo, encode_vision_frame, referee_to_wire,
-};
+use smallsize_ai::{AiConfig, AiError, Order, PlayingField, TeamAi, TickReport, robot_control};
+use smallsize_protocol::{RefereeState, encode_vision_frame, referee_to_wire};
 use smallsize_sim::{
-    Command as SimCommand, Dribbler, Drive, Kick as SimKick, RobotCommand, SimConfig, Simulator,
-    Stage as SimStage,
+    Dribbler, Drive, EstimatorFigures, KickRequest, KickStats, KickTracker, SimCommand, SimConfig,
+    Simulator, possession, robots_in_contact,
 };
-use smallsize_strategy::Kick;
+use smallsize_strategy::KickIntent;
+use smallsize_types::{Pose, Team};
 
-use crate::ai::{AiConfig, Order, TeamAi, TickReport};
 use crate::clock::{MonotonicClock, thread_cpu_time};
-use crate::field::{PlayingField, sim_to_wire};
-use crate::log::{Outputs, Topic, proto};
+use crate::log::Outputs;
 use crate::scene::{self, SceneFrame, ScenePlan, SceneRobot};
+use crate::topics::{Topic, proto};
 
 /// Ball within this distance of a robot's centre counts as that team's possession, m.
 const POSSESSION_RADIUS_M: f64 = 0.2;
@@ -65,63 +62,6 @@ pub struct MatchOptions {
     /// The AI's settings for both teams (team, frame period, vision delay and planner
     /// seed are set by the match).
     pub ai: AiConfig,
-}
-
-/// A robot within this gap of another robot or a wall counts as in contact, m.
-pub const CONTACT_GAP_M: f64 = 0.01;
-
-/// Estimator figures over a match: position error at the moment of control, from the
-/// simulator's true pose.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ErrorStats {
-    sum_sq_compensated: f64,
-    sum_sq_delayed: f64,
-    samples: u64,
-}
-
-impl ErrorStats {
-    /// Adds one robot-frame: squared errors of the compensated and the delayed pose, m².
-    fn add(&mut self, compensated_sq: f64, delayed_sq: f64) {
-        self.sum_sq_compensated += compensated_sq;
-        self.sum_sq_delayed += delayed_sq;
-        self.samples += 1;
-    }
-    /// Robot-frames counted.
-    pub fn samples(&self) -> u64 {
-        self.samples
-    }
-    /// RMS error of the compensated pose, m.
-    pub fn rms_compensated(&self) -> f64 {
-        (self.sum_sq_compensated / self.samples.max(1) as f64).sqrt()
-    }
-    /// RMS error of the raw (delayed) vision pose, m.
-    pub fn rms_delayed(&self) -> f64 {
-        (self.sum_sq_delayed / self.samples.max(1) as f64).sqrt()
-    }
-}
-
-/// The estimator's error split by whether the robot's motion was predictable from its own
-/// commands: every robot-frame lands in exactly one of the two.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct EstimatorFigures {
-    /// Robot-frames without a contact (robot–robot or robot–wall within
-    /// [`CONTACT_GAP_M`], checked after every physics step) during the compensated window
-    /// (the vision delay plus one frame).
-    pub free: ErrorStats,
-    /// Robot-frames with such a contact: the robot was pushed or stopped by something its
-    /// commands do not know about, which no actuator model predicts.
-    pub contact: ErrorStats,
-}
-
-impl EstimatorFigures {
-    /// Both sets together.
-    pub fn all(&self) -> ErrorStats {
-        ErrorStats {
-            sum_sq_compensated: self.free.sum_sq_compensated + self.contact.sum_sq_compensated,
-            sum_sq_delayed: self.free.sum_sq_delayed + self.contact.sum_sq_delayed,
-            samples: self.free.samples + self.contact.samples,
-        }
-    }
 }
 
 /// One team's AI tick times over a match, µs, each sorted.
@@ -191,118 +131,6 @@ pub struct MatchSummary {
     pub kicks: [KickStats; 2],
 }
 
-/// What became of one team's kicks in a match: each kick is followed until the next
-/// touch of the ball, a goal or the next referee command.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct KickStats {
-    /// Kicks fired.
-    pub kicks: u32,
-    /// Kicks whose ball left heading into the opponent's goal mouth.
-    pub on_target: u32,
-    /// Kicks that ended in a goal for the kicker's team.
-    pub goals: u32,
-    /// On-target kicks the opponent touched inside its defense area (the keeper's saves).
-    pub saved: u32,
-    /// Kicks an opponent touched outside its defense area (blocked or intercepted).
-    pub intercepted: u32,
-    /// Kicks a team-mate of the kicker touched next (passes received).
-    pub received: u32,
-}
-
-impl std::fmt::Display for KickStats {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{} kicks, {} on target, {} goals, {} saved by the keeper, {} intercepted, {} \
-             received by a team-mate",
-            self.kicks, self.on_target, self.goals, self.saved, self.intercepted, self.received
-        )
-    }
-}
-
-/// A kick being followed: the kicker's team index and whether it headed into the mouth.
-#[derive(Debug, Clone, Copy)]
-struct OpenKick {
-    team: usize,
-    id: u8,
-    on_target: bool,
-}
-
-/// Follows kicks through the match for [`KickStats`].
-#[derive(Debug, Default)]
-struct KickTracker {
-    stats: [KickStats; 2],
-    open: Option<OpenKick>,
-    score: (u32, u32),
-    command_counter: u32,
-}
-
-impl KickTracker {
-    fn team_index(team: Team) -> usize {
-        match team {
-            Team::Blue => 0,
-            Team::Yellow => 1,
-        }
-    }
-
-    /// Reads one physics step's kicks, touches, the score and the referee command.
-    fn step(&mut self, sim: &Simulator) {
-        let referee = sim.referee();
-        let score = (referee.score.blue, referee.score.yellow);
-        if score != self.score {
-            if let Some(k) = self.open.take() {
-                let scored =
-                    if k.team == 0 { score.0 > self.score.0 } else { score.1 > self.score.1 };
-                if scored {
-                    self.stats[k.team].goals += 1;
-                }
-            }
-            self.score = score;
-        }
-        if referee.command_counter != self.command_counter {
-            self.command_counter = referee.command_counter;
-            self.open = None;
-        }
-        let world = sim.world();
-        let field = &sim.config().field;
-        let kicks = world.kicks();
-        for &(team, id) in world.touches() {
-            let Some(k) = self.open else { break };
-            let t = Self::team_index(team);
-            if kicks.iter().any(|e| e.team == team && e.id == id) || (t == k.team && id == k.id) {
-                continue;
-            }
-            if t == k.team {
-                self.stats[k.team].received += 1;
-            } else {
-                let p = world.robot(team, id).map(|r| r.position);
-                let keeper_side = referee.side_of(team);
-                if k.on_target && p.is_some_and(|p| field.in_defense_area(keeper_side, p, 0.1)) {
-                    self.stats[k.team].saved += 1;
-                } else {
-                    self.stats[k.team].intercepted += 1;
-                }
-            }
-            self.open = None;
-        }
-        for e in kicks {
-            let t = Self::team_index(e.team);
-            let ball = world.ball();
-            let goal_x = referee.side_of(e.team).opposite().sign() * field.half_length();
-            let dx = goal_x - ball.position.x;
-            let on_target = ball.velocity.x * dx > 0.0 && {
-                let y = ball.position.y + ball.velocity.y * dx / ball.velocity.x;
-                y.abs() < field.goal_width / 2.0
-            };
-            self.stats[t].kicks += 1;
-            if on_target {
-                self.stats[t].on_target += 1;
-            }
-            self.open = Some(OpenKick { team: t, id: e.id, on_target });
-        }
-    }
-}
-
 impl std::fmt::Display for MatchSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         writeln!(f, "final score: blue {} – {} yellow", self.score.0, self.score.1)?;
@@ -326,7 +154,7 @@ impl std::fmt::Display for MatchSummary {
              delay, RMS over {} robot-frames: {:.2} cm with delay compensation, {:.1} cm from \
              raw delayed vision",
             self.vision_delay_frames,
-            all.samples,
+            all.samples(),
             100.0 * all.rms_compensated(),
             100.0 * all.rms_delayed()
         )?;
@@ -337,8 +165,8 @@ impl std::fmt::Display for MatchSummary {
             writeln!(
                 f,
                 "  {name}: {} robot-frames ({:.1} %), {:.2} cm compensated, {:.1} cm raw",
-                e.samples,
-                100.0 * e.samples as f64 / all.samples.max(1) as f64,
+                e.samples(),
+                100.0 * e.samples() as f64 / all.samples().max(1) as f64,
                 100.0 * e.rms_compensated(),
                 100.0 * e.rms_delayed()
             )?;
@@ -396,7 +224,7 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
     config.vision.latency_frames = options.vision_delay_frames;
     config.vision.position_noise_sigma = options.vision_noise_m;
     let frame_period = 1.0 / config.vision.frame_rate_hz;
-    let wire_field = sim_to_wire(&config.field);
+    let wire_field = smallsize_protocol::VisionGeometry::from_field(&config.field);
     let field = PlayingField::from_wire(&wire_field)?;
     let mut sim = Simulator::with_teams(config, options.seed, robots)?;
     let mut ais = [Team::Blue, Team::Yellow].map(|team| {
@@ -408,8 +236,8 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
         TeamAi::new(c, field.clone())
     });
     let mut ais = [
-        std::mem::replace(&mut ais[0], Err(anyhow::anyhow!("taken")))?,
-        std::mem::replace(&mut ais[1], Err(anyhow::anyhow!("taken")))?,
+        std::mem::replace(&mut ais[0], Err(AiError::Gain { gain: f64::NAN }))?,
+        std::mem::replace(&mut ais[1], Err(AiError::Gain { gain: f64::NAN }))?,
     ];
     let mut log = Outputs::open(options.out.as_deref(), options.live)?;
     if let Some(live) = log.as_ref().and_then(Outputs::live) {
@@ -448,7 +276,7 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
     let (mut nodes, mut partial, mut robot_frames) = (0usize, 0usize, 0usize);
     let (mut blue_ball, mut yellow_ball, mut frames) = (0u64, 0u64, 0u64);
     let mut kicks = KickTracker::default();
-    while sim.referee().stage != SimStage::PostGame && sim.time() < total_s {
+    while sim.referee().stage != smallsize_types::Stage::PostGame && sim.time() < total_s {
         if let Some(speed) = pace {
             // Real time (× speed) for a viewer: wait until the wall clock catches up.
             let ahead = sim.time() / speed - wall.elapsed_s();
@@ -465,13 +293,15 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
         pending.extend(delivered);
         kicks.step(&sim);
         // Every physics step: a fast collision separates the robots again within a frame.
-        mark_contacts(&sim, frames, &mut last_contact);
+        for key in robots_in_contact(sim.world()) {
+            last_contact.insert(key, frames);
+        }
         if sim.time() + 1e-9 < next_tick {
             continue;
         }
         next_tick += frame_period;
         frames += 1;
-        let referee = referee_state(&sim);
+        let referee = sim.referee_message();
         if let Some(log) = &mut log {
             log.write(Topic::Referee, ns(sim.time()), &referee_to_wire(&referee)?.encode_to_vec())?;
         }
@@ -531,16 +361,9 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
                 log.write(Topic::Scene, ns(t), &scene::encode(&scene::moving_scene(&frame)))?;
             }
         }
-        let ball = sim.world().ball().position;
-        let holder = sim
-            .world()
-            .robots()
-            .map(|r| (r.team, (r.position - ball.xy()).norm()))
-            .filter(|(_, d)| *d < POSSESSION_RADIUS_M)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        match holder {
-            Some((Team::Blue, _)) => blue_ball += 1,
-            Some((Team::Yellow, _)) => yellow_ball += 1,
+        match possession(sim.world(), POSSESSION_RADIUS_M) {
+            Some(Team::Blue) => blue_ball += 1,
+            Some(Team::Yellow) => yellow_ball += 1,
             None => {}
         }
         if let Some(bar) = &bar
@@ -579,7 +402,7 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
         simulated_s: sim.time(),
         wall_s: wall.elapsed_s(),
         logged,
-        kicks: kicks.stats,
+        kicks: kicks.stats(),
     })
 }
 
@@ -620,7 +443,8 @@ pub fn record(division: Division, seed: u64, seconds: f64, ai: &AiConfig) -> Res
     config.vision.latency_frames = 8;
     config.vision.position_noise_sigma = 0.0015;
     let frame_period_s = 1.0 / config.vision.frame_rate_hz;
-    let field = PlayingField::from_wire(&sim_to_wire(&config.field))?;
+    let field =
+        PlayingField::from_wire(&smallsize_protocol::VisionGeometry::from_field(&config.field))?;
     let mut sim = Simulator::with_teams(config, seed, robots)?;
     let mut ais = Vec::new();
     for team in [Team::Blue, Team::Yellow] {
@@ -644,7 +468,7 @@ pub fn record(division: Division, seed: u64, seconds: f64, ai: &AiConfig) -> Res
             continue;
         }
         next_tick += frame_period_s;
-        let referee = referee_state(&sim);
+        let referee = sim.referee_message();
         for (ai, times) in ais.iter_mut().zip(&mut times) {
             let report =
                 times.measure(&wall, || ai.tick(sim.time(), pending.clone(), Some(&referee)));
@@ -662,31 +486,6 @@ pub fn record(division: Division, seed: u64, seconds: f64, ai: &AiConfig) -> Res
 
 /// Records `frame` as the last contact of every robot within [`CONTACT_GAP_M`] of another
 /// robot or a wall (called after every physics step).
-fn mark_contacts(
-    sim: &Simulator,
-    frame: u64,
-    last: &mut std::collections::HashMap<(Team, u8), u64>,
-) {
-    let world = sim.world();
-    let r = world.params().robot.radius;
-    let (robot_reach_sq, wall_reach_sq) =
-        ((2.0 * r + CONTACT_GAP_M).powi(2), (r + CONTACT_GAP_M).powi(2));
-    let robots: Vec<_> = world.robots().collect();
-    for a in &robots {
-        let near_robot = robots.iter().any(|b| {
-            (b.team != a.team || b.id != a.id)
-                && (b.position - a.position).norm_squared() < robot_reach_sq
-        });
-        let near_wall = world
-            .walls()
-            .iter()
-            .any(|w| (w.closest_point(a.position) - a.position).norm_squared() < wall_reach_sq);
-        if near_robot || near_wall {
-            last.insert((a.team, a.id), frame);
-        }
-    }
-}
-
 fn ns(t: f64) -> u64 {
     (t.max(0.0) * 1e9) as u64
 }
@@ -696,49 +495,18 @@ fn sq_dist(p: Pose, truth: nalgebra::Point2<f64>) -> f64 {
 }
 
 /// The simulator command for an AI order.
-pub fn sim_command(order: &Order) -> RobotCommand {
-    RobotCommand {
+pub fn sim_command(order: &Order) -> SimCommand {
+    SimCommand {
         drive: Drive::BodyVelocity {
             v_robot: order.velocity.linear,
             omega: order.velocity.angular,
         },
         kick: match order.kick {
-            Kick::None => None,
-            Kick::Flat { speed_mps } => Some(SimKick::Flat { speed: speed_mps }),
-            Kick::Chip { speed_mps } => Some(SimKick::Chip { speed: speed_mps }),
+            KickIntent::None => None,
+            KickIntent::Flat { speed_mps } => Some(KickRequest::Flat { speed: speed_mps }),
+            KickIntent::Chip { speed_mps } => Some(KickRequest::Chip { speed: speed_mps }),
         },
         dribbler: if order.dribbler { Dribbler::On } else { Dribbler::Off },
-    }
-}
-
-/// The orders as the ssl-simulation-protocol's `RobotControl`.
-pub fn robot_control(orders: &[Order]) -> wire::RobotControl {
-    wire::RobotControl {
-        robot_commands: orders
-            .iter()
-            .map(|o| {
-                let (kick_speed, kick_angle) = match o.kick {
-                    Kick::None => (None, None),
-                    Kick::Flat { speed_mps } => (Some(speed_mps as f32), Some(0.0)),
-                    Kick::Chip { speed_mps } => (Some(speed_mps as f32), Some(45.0)),
-                };
-                wire::RobotCommand {
-                    id: u32::from(o.id),
-                    move_command: Some(wire::RobotMoveCommand {
-                        command: Some(robot_move_command::Command::LocalVelocity(
-                            wire::MoveLocalVelocity {
-                                forward: o.velocity.linear.x as f32,
-                                left: o.velocity.linear.y as f32,
-                                angular: o.velocity.angular as f32,
-                            },
-                        )),
-                    }),
-                    kick_speed,
-                    kick_angle,
-                    dribbler_speed: Some(if o.dribbler { 1000.0 } else { 0.0 }),
-                }
-            })
-            .collect(),
     }
 }
 
@@ -809,107 +577,4 @@ pub(crate) fn plans(team: Team, report: &TickReport) -> impl Iterator<Item = Sce
         path: report.paths.iter().find(|p| p.0 == id).map(|p| p.1.clone()).unwrap_or_default(),
         target,
     })
-}
-
-/// The simulator's referee as the game controller would send it.
-pub(crate) fn referee_state(sim: &Simulator) -> RefereeState {
-    let r = sim.referee();
-    let command = |c: SimCommand| match c {
-        SimCommand::Halt => Command::Halt,
-        SimCommand::Stop => Command::Stop,
-        SimCommand::NormalStart => Command::NormalStart,
-        SimCommand::ForceStart => Command::ForceStart,
-        SimCommand::PrepareKickoff(t) => Command::PrepareKickoff(t),
-        SimCommand::DirectFreeKick(t) => Command::DirectFree(t),
-        SimCommand::BallPlacement(t) => Command::BallPlacement(t),
-    };
-    let stage = match r.stage {
-        SimStage::FirstHalf => Stage::NormalFirstHalf,
-        SimStage::HalfTime => Stage::NormalHalfTime,
-        SimStage::SecondHalf => Stage::NormalSecondHalf,
-        SimStage::PostGame => Stage::PostGame,
-    };
-    let keepers = sim.config().referee;
-    RefereeState {
-        source_identifier: Some("smallsize-sim".into()),
-        packet_timestamp: sim.time(),
-        stage,
-        stage_time_left: Some(r.stage_time_left),
-        command: command(r.command),
-        command_counter: r.command_counter,
-        command_timestamp: r.command_time,
-        yellow: TeamInfo {
-            name: "smallsize yellow".into(),
-            score: r.score.yellow,
-            goalkeeper: u32::from(keepers.yellow_keeper),
-            ..TeamInfo::default()
-        },
-        blue: TeamInfo {
-            name: "smallsize blue".into(),
-            score: r.score.blue,
-            goalkeeper: u32::from(keepers.blue_keeper),
-            ..TeamInfo::default()
-        },
-        designated_position: r.designated_position,
-        blue_team_on_positive_half: Some(r.blue_side == smallsize_sim::Side::Positive),
-        next_command: r.next_command.map(command),
-        game_events: Vec::new(),
-        current_action_time_remaining: None,
-        status_message: None,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use nalgebra::{Point2, Vector2};
-    use smallsize_sim::{BallState, Teleport};
-
-    use super::*;
-
-    /// A blue robot at `x` facing the yellow goal (`heading` off straight), the ball on
-    /// its kicker face and a flat kick armed; optional blue team-mate or yellow robot 1 m
-    /// ahead on the kick's line. Returns blue's statistics after 1 s.
-    fn kick_once(heading: f64, mate_ahead: Option<Team>) -> KickStats {
-        let mut sim = Simulator::with_teams(SimConfig::division_b(), 3, 0).unwrap();
-        let sign = sim.referee().side_of(Team::Blue).opposite().sign();
-        let theta = if sign > 0.0 { heading } else { std::f64::consts::PI + heading };
-        let dir = Vector2::new(theta.cos(), theta.sin());
-        let at = Point2::new(sign * 1.0, 0.0);
-        sim.teleport(Teleport::Robot { team: Team::Blue, id: 0, position: at, orientation: theta })
-            .unwrap();
-        if let Some(team) = mate_ahead {
-            let p = at + dir * 1.0;
-            sim.teleport(Teleport::Robot { team, id: 1, position: p, orientation: theta }).unwrap();
-        }
-        sim.teleport(Teleport::Ball(BallState::at_rest(at + dir * (0.075 + 0.0215)))).unwrap();
-        let mut cmd = RobotCommand::velocity(Vector2::new(0.3, 0.0), 0.0);
-        cmd.kick = Some(SimKick::Flat { speed: 4.0 });
-        sim.set_command(Team::Blue, 0, &cmd).unwrap();
-        let mut tracker = KickTracker {
-            command_counter: sim.referee().command_counter,
-            ..KickTracker::default()
-        };
-        while sim.time() < 1.0 {
-            sim.step();
-            tracker.step(&sim);
-        }
-        tracker.stats[0]
-    }
-
-    #[test]
-    fn kick_statistics_follow_each_kick_to_its_next_touch() {
-        let straight = kick_once(0.0, None);
-        assert_eq!((straight.kicks, straight.on_target), (1, 1), "{straight:?}");
-        // 0.5 rad off from 3.5 m: the ray meets the goal line ~1.9 m from the centre.
-        let wide = kick_once(0.5, None);
-        assert_eq!((wide.kicks, wide.on_target), (1, 0), "{wide:?}");
-        let pass = kick_once(0.0, Some(Team::Blue));
-        assert_eq!((pass.kicks, pass.received, pass.intercepted), (1, 1, 0), "{pass:?}");
-        let blocked = kick_once(0.0, Some(Team::Yellow));
-        assert_eq!(
-            (blocked.kicks, blocked.received, blocked.intercepted),
-            (1, 0, 1),
-            "{blocked:?}"
-        );
-    }
 }

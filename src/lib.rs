@@ -1,13 +1,9 @@
-//! The `smallsize` team as a library: the AI of one team, the built-in match, the network
-//! and log plumbing the binary composes. `src/main.rs` is only the command line over these
-//! modules; tests and benchmarks drive them directly. The library crates of the family stay
-//! pure; every clock, socket and file of the team lives here.
+//! The `smallsize` binary's modules: the built-in match, the network and log plumbing, the
+//! command-line tools. `src/main.rs` is only the command line over these modules; tests
+//! and benchmarks drive them directly. The team AI itself is the `smallsize-ai` crate;
+//! every clock, socket and file of the team lives here.
 
-pub mod ai;
 pub mod clock;
-pub mod config;
-pub mod field;
-pub mod figures;
 pub mod game;
 pub mod live;
 pub mod log;
@@ -16,5 +12,5 @@ pub mod play;
 pub mod replay;
 pub mod scene;
 pub mod sim_server;
-pub mod svg;
 pub mod tools;
+pub mod topics;

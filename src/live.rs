@@ -16,7 +16,7 @@ use foxglove::{
     WebSocketServerHandle,
 };
 
-use crate::log::Topic;
+use crate::topics::Topic;
 
 /// Address `--live` listens on when given without one.
 pub const DEFAULT_LIVE_ADDR: &str = "127.0.0.1:8765";

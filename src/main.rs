@@ -6,15 +6,15 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use smallsize_board::ReportFormat;
 use smallsize_planning::Algorithm;
 
-use smallsize::config::Config;
 use smallsize::game::{DEFAULT_HALF_S, Division, MatchOptions, play_match};
 use smallsize::live::DEFAULT_LIVE_ADDR;
-use smallsize::{figures, play, replay, sim_server, tools};
+use smallsize::{play, replay, sim_server, tools};
+use smallsize_ai::Config;
 
 /// The reference RoboCup Small Size League team of the smallsize crate family.
 ///
@@ -52,7 +52,7 @@ struct MatchArgs {
     #[arg(long, default_value = "match.mcap")]
     out: PathBuf,
     /// Team configuration (TOML: robot geometry, gains, limits, drive model, vision noise
-    /// and delay, planner, replay filter); see config/default.toml. Command-line flags
+    /// and delay, planner, replay filter); see ai/config/default.toml. Command-line flags
     /// override the file where both set a value. A bad file exits with code 2.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -109,7 +109,7 @@ enum Cmd {
         #[arg(long)]
         json: bool,
         /// Team configuration (TOML: robot geometry, gains, limits, drive model, vision noise
-        /// and delay, planner, replay filter); see config/default.toml. Command-line flags
+        /// and delay, planner, replay filter); see ai/config/default.toml. Command-line flags
         /// override the file where both set a value. A bad file exits with code 2.
         #[arg(long, value_name = "FILE")]
         config: Option<PathBuf>,
@@ -220,7 +220,7 @@ struct PlayArgs {
     #[arg(long, default_value_t = 1.0)]
     status_every: f64,
     /// Team configuration (TOML: robot geometry, gains, limits, drive model, vision noise
-    /// and delay, planner, replay filter); see config/default.toml. Command-line flags
+    /// and delay, planner, replay filter); see ai/config/default.toml. Command-line flags
     /// override the file where both set a value. A bad file exits with code 2.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
@@ -291,10 +291,15 @@ fn main() -> ExitCode {
 /// code 2 after printing why the file was refused.
 fn load_config(path: Option<&std::path::Path>) -> Result<Config, ExitCode> {
     match path {
-        Some(path) => Config::load(path).map_err(|e| {
-            eprintln!("smallsize: {e}");
-            ExitCode::from(2)
-        }),
+        Some(path) => {
+            let refuse = |message: String| {
+                eprintln!("smallsize: {message}");
+                ExitCode::from(2)
+            };
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| refuse(format!("cannot read {}: {e}", path.display())))?;
+            Config::parse(&text, &path.display().to_string()).map_err(|e| refuse(e.to_string()))
+        }
         None => Ok(Config::default()),
     }
 }
@@ -310,8 +315,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Ok(c) => c,
         Err(code) => return Ok(code),
     };
-    // Validated by `Config::load` (and the defaults by a unit test).
-    let ai = config.ai(smallsize_protocol::Team::Blue)?;
+    // Validated by `Config::parse` (and the defaults by a unit test).
+    let ai = config.ai(smallsize_types::Team::Blue)?;
     match cli.command {
         None => {
             let g = cli.game;
@@ -362,18 +367,27 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(if failed { ExitCode::from(2) } else { ExitCode::SUCCESS })
         }
         Some(Cmd::Figures { out }) => {
-            let numbers = figures::figures(&out)?;
-            println!("{}", serde_json::to_string_pretty(&numbers)?);
+            let figures = smallsize_figures::figures().map_err(|e| anyhow::anyhow!(e))?;
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            for (name, svg) in &figures.files {
+                let path = out.join(name);
+                std::fs::write(&path, svg)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
+            let numbers = serde_json::to_string_pretty(&figures.numbers)?;
+            let path = out.join("figures.json");
+            std::fs::write(&path, &numbers)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            println!("{numbers}");
             println!("figures written to {}", out.display());
             Ok(ExitCode::SUCCESS)
         }
         Some(Cmd::Replay { log, out, no_log, json, .. }) => {
-            let (acceleration_std, measurement_std) = config.replay_noise()?;
             let options = replay::ReplayOptions {
                 input: log,
                 out: (!no_log).then_some(out),
-                acceleration_std,
-                measurement_std,
+                noise: config.replay_noise()?,
             };
             let summary = replay::replay(&options)?;
             if json {
@@ -416,14 +430,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Some(Cmd::Play(a)) => {
             let team = match a.team {
-                TeamArg::Blue => smallsize_protocol::Team::Blue,
-                TeamArg::Yellow => smallsize_protocol::Team::Yellow,
+                TeamArg::Blue => smallsize_types::Team::Blue,
+                TeamArg::Yellow => smallsize_types::Team::Yellow,
             };
             let local = |port| SocketAddrV4::new(Ipv4Addr::LOCALHOST, port);
             let output = match a.output {
                 OutputArg::Sim => play::Output::Sim(a.command_addr.unwrap_or(local(match team {
-                    smallsize_protocol::Team::Blue => 10301,
-                    smallsize_protocol::Team::Yellow => 10302,
+                    smallsize_types::Team::Blue => 10301,
+                    smallsize_types::Team::Yellow => 10302,
                 }))),
                 OutputArg::Grsim => play::Output::GrSim(a.command_addr.unwrap_or(local(20011))),
                 OutputArg::Radio => match a.serial {

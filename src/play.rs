@@ -22,23 +22,22 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use prost::Message;
-use smallsize_board::{KickCommand, KickKind, RadioFrame, WheelCommand};
-use smallsize_kinematics::{BodyVelocity, RobotGeometry};
-use smallsize_protocol::wire;
+use smallsize_ai::{
+    AiConfig, PlayingField, TeamAi, grsim_packet, radio_frame, robot_control, with_stops,
+};
+use smallsize_kinematics::RobotGeometry;
 use smallsize_protocol::{
-    ConvertedFrame, RefereeState, Team, VisionFrame, decode_referee, decode_wrapper,
+    ConvertedFrame, RefereeState, VisionFrame, decode_referee, decode_wrapper,
     field_geometry_from_wire, referee_from_wire, vision_frame_from_wire,
 };
-use smallsize_sim::MAX_KICK_SPEED_M_S;
-use smallsize_strategy::Kick;
+use smallsize_types::Team;
 
-use crate::ai::{AiConfig, Order, TeamAi};
 use crate::clock::MonotonicClock;
-use crate::field::PlayingField;
-use crate::game::{FIELD_PERIOD_S, SCENE_PERIOD_S, estimator_state, plans, robot_control};
-use crate::log::{Outputs, Topic};
+use crate::game::{FIELD_PERIOD_S, SCENE_PERIOD_S, estimator_state, plans};
+use crate::log::Outputs;
 use crate::net::{MAX_DATAGRAM, bind_receiver, bind_sender, recv};
 use crate::scene::{self, VisionScene};
+use crate::topics::Topic;
 
 /// The AI's frame rate, Hz of AI time.
 const TICK_HZ: f64 = 60.0;
@@ -46,8 +45,6 @@ const TICK_HZ: f64 = 60.0;
 const MAX_READS_PER_PASS: usize = 512;
 /// Receive buffer asked for on the vision and referee sockets, bytes.
 const RECV_BUFFER_BYTES: usize = 4 << 20;
-/// Chip kick elevation we ask simulators for, degrees.
-const CHIP_ANGLE_DEG: f64 = 45.0;
 
 /// Where the commands go.
 #[derive(Debug, Clone)]
@@ -179,7 +176,7 @@ pub enum VisionPacket {
     /// ([`ConvertedFrame::refused`]); the frame holds the rest.
     Detection(ConvertedFrame),
     /// The field.
-    Geometry(Box<smallsize_protocol::FieldGeometry>),
+    Geometry(Box<smallsize_protocol::VisionGeometry>),
     /// A valid packet carrying neither.
     Empty,
 }
@@ -206,82 +203,6 @@ pub fn parse_referee(bytes: &[u8]) -> Result<RefereeState> {
     Ok(referee_from_wire(&decode_referee(bytes)?)?)
 }
 
-/// The orders as a legacy `grSim_Packet` for `team` at `timestamp` s. Chip kicks are split
-/// into horizontal and vertical speed at 45°.
-pub fn grsim_packet(team: Team, timestamp: f64, orders: &[Order]) -> wire::GrSimPacket {
-    let robot_commands = orders
-        .iter()
-        .map(|o| {
-            let (kx, kz) = match o.kick {
-                Kick::None => (0.0, 0.0),
-                Kick::Flat { speed_mps } => (speed_mps, 0.0),
-                Kick::Chip { speed_mps } => {
-                    let a = CHIP_ANGLE_DEG.to_radians();
-                    (speed_mps * a.cos(), speed_mps * a.sin())
-                }
-            };
-            wire::GrSimRobotCommand {
-                id: u32::from(o.id),
-                kickspeedx: kx as f32,
-                kickspeedz: kz as f32,
-                triggermode: None,
-                veltangent: o.velocity.linear.x as f32,
-                velnormal: o.velocity.linear.y as f32,
-                velangular: o.velocity.angular as f32,
-                spinner: o.dribbler,
-                wheelsspeed: false,
-                wheel1: None,
-                wheel2: None,
-                wheel3: None,
-                wheel4: None,
-            }
-        })
-        .collect();
-    wire::GrSimPacket {
-        commands: Some(wire::GrSimCommands {
-            timestamp,
-            isteamyellow: team == Team::Yellow,
-            robot_commands,
-        }),
-        replacement: None,
-    }
-}
-
-/// The orders as the board's 31-byte radio frame: wheel speeds from the kinematics
-/// (±127 = the drivetrain's top wheel speed), kick power 1…15 in proportion to the kick
-/// speed over 6.5 m/s. Robots with ids above 5 have no slot and are returned as skipped.
-pub fn radio_frame(geometry: &RobotGeometry, orders: &[Order]) -> (RadioFrame, Vec<u8>) {
-    let d = geometry.drivetrain();
-    let full_scale = d.motor_speed_limit / d.gear_ratio;
-    let mut frame = RadioFrame::default();
-    let mut skipped = Vec::new();
-    for o in orders {
-        let Some(slot) = frame.robots.get_mut(usize::from(o.id)) else {
-            skipped.push(o.id);
-            continue;
-        };
-        let speeds = geometry.wheel_speeds(&o.velocity);
-        for (w, cmd) in slot.wheels.iter_mut().enumerate() {
-            *cmd = WheelCommand::from_rad_per_s(speeds.wheel[w], full_scale).unwrap_or_default();
-        }
-        let power = |speed: f64| {
-            ((speed / MAX_KICK_SPEED_M_S * f64::from(KickCommand::MAX_POWER)).round() as u8)
-                .clamp(1, KickCommand::MAX_POWER)
-        };
-        slot.kick = match o.kick {
-            Kick::None => KickCommand::NONE,
-            Kick::Flat { speed_mps } => {
-                KickCommand::new(KickKind::Flat, power(speed_mps)).unwrap_or(KickCommand::NONE)
-            }
-            Kick::Chip { speed_mps } => {
-                KickCommand::new(KickKind::Chip, power(speed_mps)).unwrap_or(KickCommand::NONE)
-            }
-        };
-        slot.dribble = o.dribbler;
-    }
-    (frame, skipped)
-}
-
 /// Writes one message to the log at AI time `t` (s); a failing log is reported once and
 /// closed, and play goes on without it.
 fn log_message(log: &mut Option<Outputs>, topic: Topic, t: f64, data: &[u8]) {
@@ -291,22 +212,6 @@ fn log_message(log: &mut Option<Outputs>, topic: Topic, t: f64, data: &[u8]) {
         eprintln!("play: the MCAP log failed and is closed: {e:#}");
         *log = None;
     }
-}
-
-/// Adds a stop order for every robot in `known` that has none, and remembers the ids.
-pub fn with_stops(orders: &mut Vec<Order>, known: &mut BTreeSet<u8>) {
-    known.extend(orders.iter().map(|o| o.id));
-    for &id in known.iter() {
-        if !orders.iter().any(|o| o.id == id) {
-            orders.push(Order {
-                id,
-                velocity: BodyVelocity { linear: nalgebra::Vector2::zeros(), angular: 0.0 },
-                kick: Kick::None,
-                dribbler: false,
-            });
-        }
-    }
-    orders.sort_by_key(|o| o.id);
 }
 
 enum Sink {
@@ -448,7 +353,10 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
         if let Sink::Udp { socket, grsim: false, .. } = &sink {
             while let Some(reply) = try_recv(socket, &mut buf) {
                 summary.responses += 1;
-                if let Ok(r) = smallsize_protocol::decode::<wire::RobotControlResponse>(reply) {
+                if let Ok(r) = smallsize_protocol::decode::<
+                    smallsize_protocol::wire::RobotControlResponse,
+                >(reply)
+                {
                     if summary.response_errors == 0
                         && let Some(e) = r.errors.first()
                     {
@@ -566,83 +474,6 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Vector2;
-
-    fn order(id: u8, vx: f64, vy: f64, w: f64, kick: Kick, dribbler: bool) -> Order {
-        Order {
-            id,
-            velocity: BodyVelocity { linear: Vector2::new(vx, vy), angular: w },
-            kick,
-            dribbler,
-        }
-    }
-
-    #[test]
-    fn grsim_packet_carries_the_orders_in_grsim_units() {
-        let orders = [
-            order(1, 1.0, -0.5, 2.0, Kick::Flat { speed_mps: 4.0 }, true),
-            order(7, 0.0, 0.0, 0.0, Kick::Chip { speed_mps: 2.0 }, false),
-        ];
-        let bytes = grsim_packet(Team::Yellow, 12.5, &orders).encode_to_vec();
-        let packet = smallsize_protocol::decode::<wire::GrSimPacket>(&bytes).unwrap();
-        let c = packet.commands.unwrap();
-        assert!(c.isteamyellow);
-        assert_eq!(c.timestamp, 12.5);
-        assert_eq!(c.robot_commands.len(), 2);
-        let r = &c.robot_commands[0];
-        assert_eq!((r.id, r.veltangent, r.velnormal, r.velangular), (1, 1.0, -0.5, 2.0));
-        assert_eq!((r.kickspeedx, r.kickspeedz, r.spinner, r.wheelsspeed), (4.0, 0.0, true, false));
-        let chip = &c.robot_commands[1];
-        let total = f64::from(chip.kickspeedx).hypot(f64::from(chip.kickspeedz));
-        assert!((total - 2.0).abs() < 1e-5);
-        assert!((chip.kickspeedx - chip.kickspeedz).abs() < 1e-5, "45°");
-        assert!(!grsim_packet(Team::Blue, 0.0, &[]).commands.unwrap().isteamyellow);
-    }
-
-    #[test]
-    fn radio_frame_holds_kinematic_wheel_speeds_and_kicks() {
-        let geometry = RobotGeometry::thesis();
-        let v = BodyVelocity { linear: Vector2::new(1.0, 0.3), angular: 1.0 };
-        let orders = [
-            order(2, 1.0, 0.3, 1.0, Kick::Chip { speed_mps: 6.5 }, true),
-            order(9, 1.0, 0.0, 0.0, Kick::None, false),
-        ];
-        let (frame, skipped) = radio_frame(&geometry, &orders);
-        assert_eq!(skipped, vec![9]);
-        let bytes = frame.encode();
-        assert_eq!(bytes.len(), 31);
-        let back = RadioFrame::decode(&bytes).unwrap();
-        let slot = back.robots[2];
-        let d = geometry.drivetrain();
-        let full_scale = d.motor_speed_limit / d.gear_ratio;
-        let expected = geometry.wheel_speeds(&v);
-        for w in 0..4 {
-            let got = slot.wheels[w].to_rad_per_s(full_scale);
-            // One command unit of resolution (unless saturated).
-            let want = expected.wheel[w].clamp(-full_scale, full_scale);
-            assert!((got - want).abs() <= full_scale / 127.0, "wheel {w}: {got} vs {want}");
-        }
-        assert_eq!(slot.kick.kind(), KickKind::Chip);
-        assert_eq!(slot.kick.power(), KickCommand::MAX_POWER);
-        assert!(slot.dribble);
-        // Unused slots stay idle.
-        assert_eq!(back.robots[0], smallsize_board::RobotCommand::default());
-    }
-
-    #[test]
-    fn robots_the_ai_forgot_keep_getting_stop_orders() {
-        let mut known = BTreeSet::new();
-        let mut first = vec![
-            order(3, 1.0, 0.0, 0.0, Kick::None, false),
-            order(1, 0.5, 0.0, 0.0, Kick::None, false),
-        ];
-        with_stops(&mut first, &mut known);
-        assert_eq!(first.iter().map(|o| o.id).collect::<Vec<_>>(), vec![1, 3]);
-        let mut later = Vec::new();
-        with_stops(&mut later, &mut known);
-        assert_eq!(later.len(), 2);
-        assert!(later.iter().all(|o| o.velocity.linear.norm() == 0.0 && o.kick == Kick::None));
-    }
 
     #[test]
     fn junk_vision_and_referee_datagrams_are_errors_not_panics() {

@@ -7,18 +7,10 @@
 //! # The estimator and why
 //! A recorded log carries no commands, so the delay compensator (which predicts with the
 //! commanded velocity) would run with `u = 0` and degrade to a random-walk filter. What
-//! fits is a **constant-velocity steady-state Kalman filter**: per coordinate `x`, `y`, `θ`
-//! the state `[p, v]` with `p(t+T) = p + T·v`, `v(t+T) = v + w`, where `w` is white
-//! acceleration noise (`G = [T²/2, T]ᵀ`, σ = [`ACCEL_STD`]) and the camera measures `p`
-//! with σ = [`MEASUREMENT_STD`]. The gains `M` and predictor covariance `P` come from
-//! [`steady_state_kalman`] (the estimation crate's DARE).
-//!
-//! Camera frames do not arrive on a grid (each camera runs at about 29 Hz, the two are
-//! interleaved, frames are dropped), and one steady-state gain assumes a fixed period. So
-//! the gains are precomputed for intervals of `k · GRID_S`, `k = 1…MAX_STEPS`, and each
-//! measurement uses the gain of its own interval (rounded to the grid); the prediction
-//! itself uses the exact interval. An interval above `MAX_STEPS · GRID_S` (a robot that
-//! left the view) restarts the track.
+//! fits is the estimation crate's **constant-velocity steady-state Kalman tracker**
+//! ([`ConstantVelocityTracker`], noise [`TrackerNoise`], default [`TrackerNoise::VISION`]),
+//! with a gain per interval on a [`GRID_S`] grid up to `MAX_STEPS · GRID_S` (a longer gap
+//! restarts the track).
 //!
 //! # Clocks, cameras, heading
 //! - Time is the **camera clock** `t_capture` (about 1.04·10⁷ s in the RobôCIn log, not
@@ -44,25 +36,22 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use faer::Mat;
 use serde_json::json;
-use smallsize_estimation::{Covariance, NoiseModel, steady_state_kalman};
+use smallsize_estimation::{ConstantVelocityTracker, TrackerGains, TrackerNoise, TrackerUpdate};
 use smallsize_protocol::{
-    CameraMerger, ConvertedFrame, LogReader, MergeSettings, MessageType, Team, VisionFrame,
-    decode_referee, decode_wrapper, vision_frame_from_wire, wrap_angle,
+    CameraMerger, ConvertedFrame, LogReader, MergeSettings, MessageType, VisionFrame,
+    decode_referee, decode_wrapper, vision_frame_from_wire,
 };
+use smallsize_types::{Team, wrap_angle};
 
 use crate::clock::MonotonicClock;
-use crate::log::{MatchLog, Topic};
+use crate::log::MatchLog;
+use crate::topics::Topic;
 
 /// Grid of the gain table, s.
-const GRID_S: f64 = 0.005;
+pub const GRID_S: f64 = 0.005;
 /// Intervals longer than `MAX_STEPS · GRID_S` restart a track (0.25 s).
 const MAX_STEPS: usize = 50;
-/// White acceleration noise σ of the constant-velocity model: m/s², m/s², rad/s².
-pub const ACCEL_STD: [f64; 3] = [4.0, 4.0, 30.0];
-/// Vision measurement noise σ: m, m, rad.
-pub const MEASUREMENT_STD: [f64; 3] = [0.003, 0.003, 0.02];
 /// Camera frames at most this far apart (camera clock) are merged, s: less than one
 /// period of a 29 Hz camera, so a camera's previous frame never joins.
 pub const MERGE_AGE_S: f64 = 0.02;
@@ -74,10 +63,8 @@ pub struct ReplayOptions {
     pub input: PathBuf,
     /// The MCAP to write; `None` writes nothing.
     pub out: Option<PathBuf>,
-    /// σ of the filter's white acceleration, m/s², m/s², rad/s² (default [`ACCEL_STD`]).
-    pub acceleration_std: [f64; 3],
-    /// σ of the filter's measurement, m, m, rad (default [`MEASUREMENT_STD`]).
-    pub measurement_std: [f64; 3],
+    /// The filter's noise (default [`TrackerNoise::VISION`]).
+    pub noise: TrackerNoise,
 }
 
 /// One camera's figures.
@@ -259,53 +246,10 @@ impl fmt::Display for ReplaySummary {
     }
 }
 
-/// Gains of one interval bucket, per coordinate: `(m_p, m_v, S)`.
-type BucketGains = [(f64, f64, f64); 3];
-
-/// The gain table: entry `k − 1` for an interval of `k · GRID_S`.
-#[allow(non_snake_case)]
-fn gain_table(accel_std: &[f64; 3], measurement_std: &[f64; 3]) -> Result<Vec<BucketGains>> {
-    let mut table = Vec::with_capacity(MAX_STEPS);
-    for k in 1..=MAX_STEPS {
-        let T = k as f64 * GRID_S;
-        // State [x, vx, y, vy, θ, ω]; A = blockdiag([1 T; 0 1]), C picks the positions.
-        let A = Mat::from_fn(6, 6, |i, j| match (i, j) {
-            _ if i == j => 1.0,
-            _ if i % 2 == 0 && j == i + 1 => T,
-            _ => 0.0,
-        });
-        let C = Mat::from_fn(3, 6, |i, j| if j == 2 * i { 1.0 } else { 0.0 });
-        // G = blockdiag([T²/2, T]ᵀ): white acceleration held over the interval.
-        let G = Mat::from_fn(6, 3, |i, j| match (i / 2 == j, i % 2) {
-            (true, 0) => 0.5 * T * T,
-            (true, _) => T,
-            _ => 0.0,
-        });
-        let noise = NoiseModel::uncorrelated(
-            G.as_ref(),
-            Covariance::from_std_devs(accel_std)?,
-            Covariance::from_std_devs(measurement_std)?,
-        )?;
-        let gains = steady_state_kalman(A.as_ref(), C.as_ref(), &noise)
-            .with_context(|| format!("steady-state gain for an interval of {T} s"))?;
-        let mut bucket = [(0.0, 0.0, 0.0); 3];
-        for (axis, b) in bucket.iter_mut().enumerate() {
-            let s = gains.p[(2 * axis, 2 * axis)] + measurement_std[axis].powi(2);
-            *b = (gains.m[(2 * axis, axis)], gains.m[(2 * axis + 1, axis)], s);
-        }
-        table.push(bucket);
-    }
-    Ok(table)
-}
-
 /// One robot's filter and running statistics.
 #[derive(Debug)]
 struct Track {
-    /// `[x, y, θ unwrapped]`, m, m, rad.
-    p: [f64; 3],
-    /// `[vx, vy, ω]`, m/s, m/s, rad/s.
-    v: [f64; 3],
-    t: f64,
+    filter: ConstantVelocityTracker,
     last_raw: [f64; 3],
     theta_start: f64,
     stats: RobotStats,
@@ -325,9 +269,7 @@ struct Correction {
 impl Track {
     fn new(team: &'static str, id: u8, t: f64, z: [f64; 3]) -> Self {
         Self {
-            p: z,
-            v: [0.0; 3],
-            t,
+            filter: ConstantVelocityTracker::new(t, z),
             last_raw: z,
             theta_start: z[2],
             stats: RobotStats {
@@ -352,55 +294,43 @@ impl Track {
     }
 
     /// Predicts to `t` and corrects with the raw `[x, y, θ]` measurement `z`.
-    fn correct(&mut self, t: f64, z: [f64; 3], table: &[BucketGains]) -> Option<Correction> {
+    fn correct(&mut self, t: f64, z: [f64; 3], gains: &TrackerGains) -> Option<Correction> {
         self.stats.measurements += 1;
-        let dt = t - self.t;
-        let steps = (dt / GRID_S).round();
-        if dt == 0.0 {
-            self.stats.simultaneous += 1;
-            return None;
+        let before = self.filter.position()[2];
+        match self.filter.correct(t, z, gains) {
+            TrackerUpdate::Simultaneous => {
+                self.stats.simultaneous += 1;
+                None
+            }
+            TrackerUpdate::Late => {
+                self.stats.late += 1;
+                None
+            }
+            TrackerUpdate::Restarted => {
+                // The turn counted so far carries over to the restarted track.
+                self.stats.restarts += 1;
+                self.theta_start = z[2] - (before - self.theta_start);
+                self.last_raw = z;
+                None
+            }
+            TrackerUpdate::Corrected { dt, innovation, nis } => {
+                for k in 0..3 {
+                    self.sum_sq[k] += innovation[k] * innovation[k];
+                }
+                let hold = [
+                    z[0] - self.last_raw[0],
+                    z[1] - self.last_raw[1],
+                    wrap_angle(z[2] - self.last_raw[2]),
+                ];
+                for k in 0..3 {
+                    self.hold_sq[k] += hold[k] * hold[k];
+                }
+                self.sum_nis += nis;
+                self.innovations += 1;
+                self.last_raw = z;
+                Some(Correction { innovation, nis, dt })
+            }
         }
-        if dt < 0.0 {
-            self.stats.late += 1;
-            return None;
-        }
-        if !dt.is_finite() || steps > MAX_STEPS as f64 {
-            // A gap (or a clock that went back): start again from the measurement.
-            self.stats.restarts += 1;
-            let turned = self.p[2] - self.theta_start;
-            (self.p, self.v, self.t, self.last_raw) = (z, [0.0; 3], t, z);
-            self.theta_start = z[2] - turned;
-            return None;
-        }
-        let gains = table[(steps as usize).clamp(1, MAX_STEPS) - 1];
-        // x̂⁻ = A(dt) x̂
-        for k in 0..3 {
-            self.p[k] += dt * self.v[k];
-        }
-        // Heading unwrapped against the prediction.
-        let zk = [z[0], z[1], self.p[2] + wrap_angle(z[2] - self.p[2])];
-        let mut innovation = [0.0; 3];
-        let mut nis = 0.0;
-        for k in 0..3 {
-            let (m_p, m_v, s) = gains[k];
-            // ν = z − C x̂⁻;  x̂ = x̂⁻ + M ν
-            let nu = zk[k] - self.p[k];
-            self.p[k] += m_p * nu;
-            self.v[k] += m_v * nu;
-            innovation[k] = nu;
-            nis += nu * nu / s;
-            self.sum_sq[k] += nu * nu;
-        }
-        let hold =
-            [z[0] - self.last_raw[0], z[1] - self.last_raw[1], wrap_angle(z[2] - self.last_raw[2])];
-        for k in 0..3 {
-            self.hold_sq[k] += hold[k] * hold[k];
-        }
-        self.sum_nis += nis;
-        self.innovations += 1;
-        self.t = t;
-        self.last_raw = z;
-        Some(Correction { innovation, nis, dt })
     }
 
     fn finish(mut self) -> RobotStats {
@@ -410,7 +340,7 @@ impl Track {
             self.stats.hold_last_rms[k] = (self.hold_sq[k] / n).sqrt();
         }
         self.stats.nis_mean = self.sum_nis / n;
-        self.stats.unwrapped_turn_rad = self.p[2] - self.theta_start;
+        self.stats.unwrapped_turn_rad = self.filter.position()[2] - self.theta_start;
         self.stats
     }
 }
@@ -509,7 +439,8 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
     if recorded.is_empty() {
         bail!("{} holds no vision or referee messages", options.input.display());
     }
-    let table = gain_table(&options.acceleration_std, &options.measurement_std)?;
+    let table = TrackerGains::new(&options.noise, GRID_S, MAX_STEPS)
+        .context("the replay filter's gains")?;
     let mut log = match &options.out {
         Some(path) => Some(MatchLog::create(path)?),
         None => None,
@@ -614,7 +545,7 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
                 for r in &raw_robots {
                     let key = (r.team as u8, r.id);
                     let Some(track) = tracks.get_mut(&key) else { continue };
-                    if track.t == t && track.stats.measurements == 0 {
+                    if track.filter.time() == t && track.stats.measurements == 0 {
                         // The track was created by this frame: its first measurement.
                         track.stats.measurements += 1;
                         continue;
@@ -638,9 +569,10 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
                         .iter()
                         .filter_map(|key| tracks.get(key))
                         .map(|tr| {
-                            json!({"team": tr.stats.team, "id": tr.stats.id, "x": tr.p[0], "y": tr.p[1],
-                                "theta": wrap_angle(tr.p[2]), "theta_unwrapped": tr.p[2],
-                                "vx": tr.v[0], "vy": tr.v[1], "omega": tr.v[2]})
+                            let (p, v) = (tr.filter.position(), tr.filter.velocity());
+                            json!({"team": tr.stats.team, "id": tr.stats.id, "x": p[0], "y": p[1],
+                                "theta": wrap_angle(p[2]), "theta_unwrapped": p[2],
+                                "vx": v[0], "vy": v[1], "omega": v[2]})
                         })
                         .collect();
                     let estimated = json!({"t_capture": t, "robots": robots}).to_string();
@@ -715,25 +647,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_gains_are_those_of_a_stable_position_velocity_filter() {
-        let table = gain_table(&ACCEL_STD, &MEASUREMENT_STD).unwrap();
-        assert_eq!(table.len(), MAX_STEPS);
-        for (k, bucket) in table.iter().enumerate() {
-            for (axis, &(m_p, m_v, s)) in bucket.iter().enumerate() {
-                // 0 < M_p < 1 (a filter between prediction and measurement), M_v > 0, and the
-                // innovation variance exceeds the measurement's.
-                assert!(m_p > 0.0 && m_p < 1.0, "k {k} axis {axis}: {m_p}");
-                assert!(m_v > 0.0, "k {k} axis {axis}: {m_v}");
-                assert!(s > MEASUREMENT_STD[axis].powi(2));
-            }
-        }
-        // Longer intervals trust the measurement more.
-        assert!(table[MAX_STEPS - 1][0].0 > table[0][0].0);
-    }
-
-    #[test]
     fn a_constant_velocity_robot_is_tracked_to_zero_innovation() {
-        let table = gain_table(&ACCEL_STD, &MEASUREMENT_STD).unwrap();
+        let table = TrackerGains::new(&TrackerNoise::VISION, GRID_S, MAX_STEPS).unwrap();
         let z = |t: f64| [0.5 + 1.2 * t, -1.0 - 0.4 * t, 0.3 + 2.0 * t];
         let mut track = Track::new("blue", 1, 0.0, z(0.0));
         let mut last = [f64::NAN; 3];
@@ -748,13 +663,13 @@ mod tests {
         for k in 0..3 {
             assert!(last[k].abs() < 1e-6, "axis {k}: {}", last[k]);
             assert!(
-                (track.v[k] - [1.2, -0.4, 2.0][k]).abs() < 1e-4,
+                (track.filter.velocity()[k] - [1.2, -0.4, 2.0][k]).abs() < 1e-4,
                 "velocity {k}: {}",
-                track.v[k]
+                track.filter.velocity()[k]
             );
         }
         // The heading went round several times: unwrapped, it kept growing.
-        let turned = track.p[2] - track.theta_start;
+        let turned = track.filter.position()[2] - track.theta_start;
         assert!((turned - 2.0 * t).abs() < 1e-6, "turned {turned} vs {}", 2.0 * t);
         let stats = track.finish();
         assert!(stats.innovation_rms[0] < stats.hold_last_rms[0]);
@@ -762,18 +677,18 @@ mod tests {
 
     #[test]
     fn late_repeated_and_long_gaps_are_counted_not_fed() {
-        let table = gain_table(&ACCEL_STD, &MEASUREMENT_STD).unwrap();
+        let table = TrackerGains::new(&TrackerNoise::VISION, GRID_S, MAX_STEPS).unwrap();
         let mut track = Track::new("yellow", 5, 1.0, [0.0, 0.0, 0.0]);
         assert!(track.correct(1.02, [0.01, 0.0, 0.0], &table).is_some());
         assert!(track.correct(1.02, [0.5, 0.0, 0.0], &table).is_none());
         assert!(track.correct(1.01, [0.5, 0.0, 0.0], &table).is_none());
         assert_eq!((track.stats.simultaneous, track.stats.late), (1, 1));
         // A skipped measurement leaves the filter where it was.
-        assert!(track.p[0] < 0.02);
+        assert!(track.filter.position()[0] < 0.02);
         assert!(track.correct(2.0, [1.0, 1.0, 3.0], &table).is_none());
         assert_eq!(track.stats.restarts, 1);
-        assert_eq!(track.p, [1.0, 1.0, 3.0]);
-        assert_eq!(track.v, [0.0; 3]);
+        assert_eq!(track.filter.position(), [1.0, 1.0, 3.0]);
+        assert_eq!(track.filter.velocity(), [0.0; 3]);
     }
 
     #[test]

@@ -17,7 +17,8 @@ use foxglove::messages::{
 };
 use nalgebra::{Isometry2, Point2};
 use prost::Message;
-use smallsize_protocol::{FieldGeometry, Team, VisionFrame};
+use smallsize_protocol::{VisionFrame, VisionGeometry};
+use smallsize_types::Team;
 
 /// Frame id of every entity.
 pub const FRAME_ID: &str = "field";
@@ -142,7 +143,7 @@ fn entity(id: String, t_s: f64) -> SceneEntity {
 
 /// The field (`/scene/field`): the grass, touch and goal lines, halfway and centre lines,
 /// centre circle, both defense areas and both goals, from the geometry packet's SI view.
-pub fn field_scene(g: &FieldGeometry, t_s: f64) -> SceneUpdate {
+pub fn field_scene(g: &VisionGeometry, t_s: f64) -> SceneUpdate {
     let (hl, hw) = (0.5 * g.field_length, 0.5 * g.field_width);
     let white = color(1.0, 1.0, 1.0, 1.0);
     let z = 0.001;
@@ -335,8 +336,8 @@ mod tests {
     use super::*;
     use smallsize_protocol::{BallObservation, RobotObservation};
 
-    fn geometry() -> FieldGeometry {
-        crate::field::sim_to_wire(&smallsize_sim::SimConfig::division_b().field)
+    fn geometry() -> VisionGeometry {
+        VisionGeometry::from_field(&smallsize_sim::SimConfig::division_b().field)
     }
 
     #[test]

@@ -29,17 +29,15 @@ use nalgebra::{Point2, Rotation2, Vector2};
 use prost::Message;
 use smallsize_protocol::wire::{self, robot_move_command};
 use smallsize_protocol::{
-    Team, decode, field_geometry_to_wire, referee_to_wire, team_from_wire,
-    wrapper_from_vision_frame,
+    decode, field_geometry_to_wire, referee_to_wire, team_from_wire, wrapper_from_vision_frame,
 };
 use smallsize_sim::{
-    BallState, Dribbler, Drive, Kick as SimKick, RobotCommand, SimConfig, Simulator, Stage,
-    Teleport,
+    BallTruth, Dribbler, Drive, KickRequest, SimCommand, SimConfig, Simulator, Teleport,
 };
+use smallsize_types::{Stage, Team};
 
 use crate::clock::MonotonicClock;
-use crate::field::sim_to_wire;
-use crate::game::{Division, referee_state};
+use crate::game::Division;
 use crate::net::{MAX_DATAGRAM, bind_receiver, bind_sender};
 
 /// Datagrams read from one socket per loop pass at most (the rest wait for the next pass,
@@ -183,7 +181,7 @@ fn error(code: &str, message: String) -> wire::SimulatorError {
 pub fn commands_from_wire(
     control: &wire::RobotControl,
     orientation: impl Fn(u8) -> Option<f64>,
-) -> (Vec<(u8, RobotCommand)>, Vec<wire::SimulatorError>) {
+) -> (Vec<(u8, SimCommand)>, Vec<wire::SimulatorError>) {
     let mut out = Vec::with_capacity(control.robot_commands.len());
     let mut errors = Vec::new();
     for c in &control.robot_commands {
@@ -222,16 +220,16 @@ pub fn commands_from_wire(
         let speed = f64::from(c.kick_speed.unwrap_or(0.0));
         let kick = if speed > 0.0 {
             if c.kick_angle.unwrap_or(0.0) > 0.0 {
-                Some(SimKick::Chip { speed })
+                Some(KickRequest::Chip { speed })
             } else {
-                Some(SimKick::Flat { speed })
+                Some(KickRequest::Flat { speed })
             }
         } else {
             None
         };
         let dribbler =
             if c.dribbler_speed.unwrap_or(0.0) > 0.0 { Dribbler::On } else { Dribbler::Off };
-        out.push((id, RobotCommand { drive, kick, dribbler }));
+        out.push((id, SimCommand { drive, kick, dribbler }));
     }
     (out, errors)
 }
@@ -243,7 +241,7 @@ pub fn commands_from_wire(
 /// and `by_force` are refused with an error, the rest of the command still applies.
 pub fn teleports_from_wire(
     command: &wire::SimulatorCommand,
-    ball: &BallState,
+    ball: &BallTruth,
     robot_pose: impl Fn(Team, u8) -> Option<(Point2<f64>, f64)>,
 ) -> (Vec<Teleport>, Option<f64>, Vec<wire::SimulatorError>) {
     let mut teleports = Vec::new();
@@ -260,7 +258,7 @@ pub fn teleports_from_wire(
         if b.by_force.unwrap_or(false) {
             errors.push(error("UNSUPPORTED_BY_FORCE", "ball: by_force is not supported".into()));
         }
-        teleports.push(Teleport::Ball(BallState {
+        teleports.push(Teleport::Ball(BallTruth {
             position,
             height: f(b.z, 0.0),
             velocity,
@@ -319,7 +317,8 @@ pub fn teleports_from_wire(
 
 /// The `SSL_WrapperPacket` carrying the simulator's field geometry.
 pub fn geometry_packet(config: &SimConfig) -> Result<Vec<u8>> {
-    let geometry = field_geometry_to_wire(&sim_to_wire(&config.field))?;
+    let geometry =
+        field_geometry_to_wire(&smallsize_protocol::VisionGeometry::from_field(&config.field))?;
     Ok(wire::SslWrapperPacket { detection: None, geometry: Some(geometry) }.encode_to_vec())
 }
 
@@ -466,7 +465,7 @@ impl Server {
         let mut stale = stale;
         stale.sort_by_key(|&(team, id)| (team == Team::Yellow, id));
         for (team, id) in stale {
-            let _ = self.sim.set_command(team, id, &RobotCommand::stop());
+            let _ = self.sim.set_command(team, id, &SimCommand::stop());
             self.last_command.insert((team, id), (now, true));
             self.counts(team).stale_stops += 1;
         }
@@ -596,7 +595,7 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
         if now >= next_referee || last_referee_counter != Some(counter) {
             next_referee = now + REFEREE_PERIOD_S;
             last_referee_counter = Some(counter);
-            let bytes = referee_to_wire(&referee_state(&server.sim))?.encode_to_vec();
+            let bytes = referee_to_wire(&server.sim.referee_message())?.encode_to_vec();
             let to = server.options.referee.clone();
             if server.send(&bytes, &to) {
                 server.summary.referee_packets += 1;
@@ -682,17 +681,17 @@ mod tests {
             cmds[0].1.drive,
             Drive::BodyVelocity { v_robot: Vector2::new(1.5, -0.25), omega: 2.0 }
         );
-        assert_eq!(cmds[0].1.kick, Some(SimKick::Flat { speed: 4.0 }));
+        assert_eq!(cmds[0].1.kick, Some(KickRequest::Flat { speed: 4.0 }));
         assert_eq!(cmds[0].1.dribbler, Dribbler::On);
-        assert_eq!(cmds[1].1.kick, Some(SimKick::Chip { speed: 3.0 }));
+        assert_eq!(cmds[1].1.kick, Some(KickRequest::Chip { speed: 3.0 }));
         assert_eq!(cmds[1].1.dribbler, Dribbler::Off);
     }
 
     #[test]
     fn our_own_robot_control_round_trips_through_the_server_mapping() {
-        use crate::ai::Order;
-        use smallsize_kinematics::BodyVelocity;
-        use smallsize_strategy::Kick;
+        use smallsize_ai::Order;
+        use smallsize_strategy::KickIntent as Kick;
+        use smallsize_types::BodyVelocity;
         let orders = [
             Order {
                 id: 2,
@@ -707,7 +706,7 @@ mod tests {
                 dribbler: false,
             },
         ];
-        let bytes = crate::game::robot_control(&orders).encode_to_vec();
+        let bytes = smallsize_ai::robot_control(&orders).encode_to_vec();
         let control = decode::<wire::RobotControl>(&bytes).unwrap();
         let (cmds, errors) = commands_from_wire(&control, |_| None);
         assert!(errors.is_empty());
@@ -807,7 +806,7 @@ mod tests {
             }),
             config: None,
         };
-        let ball = BallState::at_rest(Point2::new(-1.0, 0.25));
+        let ball = BallTruth::at_rest(Point2::new(-1.0, 0.25));
         let (teleports, speed, errors) = teleports_from_wire(&command, &ball, |team, id| {
             (team == Team::Blue && id == 2).then(|| (Point2::new(-3.0, 1.0), 0.75))
         });
@@ -815,7 +814,7 @@ mod tests {
         assert_eq!(speed, Some(3.0));
         assert_eq!(
             teleports[0],
-            Teleport::Ball(BallState {
+            Teleport::Ball(BallTruth {
                 position: Point2::new(0.5, 0.25),
                 height: 0.0,
                 velocity: Vector2::new(2.0, 0.0),
@@ -849,7 +848,7 @@ mod tests {
             }),
             config: None,
         };
-        let ball = BallState::at_rest(Point2::origin());
+        let ball = BallTruth::at_rest(Point2::origin());
         let (teleports, speed, errors) = teleports_from_wire(&command, &ball, |_, _| None);
         assert!(teleports.is_empty());
         assert_eq!(speed, None);
@@ -862,9 +861,9 @@ mod tests {
         let bytes = geometry_packet(&config).unwrap();
         let packet = smallsize_protocol::decode_wrapper(&bytes).unwrap();
         let g = smallsize_protocol::field_geometry_from_wire(&packet.geometry.unwrap()).unwrap();
-        assert!((g.field_length - config.field.field_length).abs() < 1e-3);
-        assert!((g.field_width - config.field.field_width).abs() < 1e-3);
-        crate::field::PlayingField::from_wire(&g).unwrap();
+        assert!((g.field_length - config.field.length()).abs() < 1e-3);
+        assert!((g.field_width - config.field.width()).abs() < 1e-3);
+        smallsize_ai::PlayingField::from_wire(&g).unwrap();
     }
 
     /// A server on ephemeral loopback ports, not yet running its loop.
@@ -907,7 +906,7 @@ mod tests {
             speed: 1.0,
         };
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
-        let good = crate::game::robot_control(&[]).encode_to_vec();
+        let good = smallsize_ai::robot_control(&[]).encode_to_vec();
         let mut junk_seen = 0;
         for n in 0..2000 {
             let len = rng.random_range(0..200);

@@ -49,7 +49,7 @@ fn an_unknown_key_and_a_missing_file_exit_with_code_2() {
 
 #[test]
 fn the_checked_in_default_file_plays_a_short_match() {
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/config/default.toml");
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/ai/config/default.toml");
     let out = Command::new(env!("CARGO_BIN_EXE_smallsize"))
         .args(["--half", "2", "--no-log", "--quiet", "--vision-delay", "4", "--config", file])
         .output()

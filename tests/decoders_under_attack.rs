@@ -4,7 +4,7 @@
 //! stop (with a record or an error) within a bounded number of calls.
 //!
 //! The mutated inputs start from real bytes: the messages of the recorded RobôCIn log
-//! (`../shared/data`), and messages our own encoders write. Crafted floods add the
+//! (`data/`), and messages our own encoders write. Crafted floods add the
 //! worst cases random bytes rarely reach: a 64 KiB datagram that is nothing but empty
 //! repeated sub-messages or zero varints, at every field path up to two deep (fields
 //! 1–20) and three deep (fields 1–5).
@@ -46,8 +46,7 @@ const FIXED_BYTES: u64 = 4096;
 /// the gzip decoder's window and state.
 const LOG_READER_OVERHEAD: u64 = 128 << 10;
 
-const RECORDING: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robocin-lab-2023-03-01.log.gz");
+const RECORDING: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robocin-lab-2023-03-01.log.gz");
 
 #[path = "support/reliability.rs"]
 mod reliability;

@@ -20,19 +20,17 @@ use nalgebra::{Point2, Vector2};
 use prost::Message;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use smallsize::ai::{AiConfig, Order, TeamAi};
-use smallsize::field::{PlayingField, sim_to_wire};
 use smallsize::game::sim_command;
-use smallsize::play::{VisionPacket, parse_referee, parse_vision, with_stops};
-use smallsize_estimation::Pose;
+use smallsize::play::{VisionPacket, parse_referee, parse_vision};
+use smallsize_ai::{AiConfig, Order, PlayingField, TeamAi, with_stops};
 use smallsize_kinematics::RobotGeometry;
 use smallsize_protocol::wire::{self, SslWrapperPacket};
 use smallsize_protocol::{
-    Command, RefereeState, Stage, Team, TeamInfo, VisionFrame, referee_to_wire,
-    wrapper_from_vision_frame,
+    RefereeState, TeamInfo, VisionFrame, VisionGeometry, referee_to_wire, wrapper_from_vision_frame,
 };
 use smallsize_sim::{SimConfig, Simulator};
-use smallsize_strategy::Kick;
+use smallsize_strategy::KickIntent;
+use smallsize_types::{Pose, RefereeCommand as Command, Stage, Team};
 
 /// Robots per team.
 const ROBOTS: usize = 6;
@@ -97,7 +95,9 @@ impl Tick {
     fn all_stopped(&self) -> bool {
         !self.orders.is_empty()
             && self.orders.iter().all(|o| {
-                o.velocity.linear.norm() == 0.0 && o.velocity.angular == 0.0 && o.kick == Kick::None
+                o.velocity.linear.norm() == 0.0
+                    && o.velocity.angular == 0.0
+                    && o.kick == KickIntent::None
             })
     }
     fn max_command_speed(&self) -> f64 {
@@ -160,15 +160,18 @@ struct Run {
 impl Run {
     fn new(seed: u64, script: Script) -> Self {
         let config = SimConfig::division_b();
-        let field = PlayingField::from_wire(&sim_to_wire(&config.field)).unwrap();
+        let field = PlayingField::from_wire(&VisionGeometry::from_field(&config.field)).unwrap();
         let mut ai_config = AiConfig::new(Team::Blue);
         ai_config.frame_period_s = 1.0 / config.vision.frame_rate_hz;
         ai_config.vision_delay_frames = config.vision.latency_frames as usize;
         ai_config.planner.seed = seed;
         let ai = TeamAi::new(ai_config, field).unwrap();
         let sim = Simulator::with_teams(config, seed, ROBOTS).unwrap();
-        let own_side =
-            if sim.referee().blue_side == smallsize_sim::Side::Positive { 1.0 } else { -1.0 };
+        let own_side = if sim.referee().blue_side == smallsize_types::GoalSide::PositiveX {
+            1.0
+        } else {
+            -1.0
+        };
         Self {
             own_side,
             sim,
@@ -191,7 +194,7 @@ impl Run {
     }
 
     fn referee_message(&self, t: f64) -> wire::Referee {
-        let blue_positive = self.sim.referee().blue_side == smallsize_sim::Side::Positive;
+        let blue_positive = self.sim.referee().blue_side == smallsize_types::GoalSide::PositiveX;
         let state = RefereeState {
             source_identifier: Some("faults".into()),
             packet_timestamp: t,
@@ -325,9 +328,9 @@ impl Run {
     fn check_rules(&self, name: &str) -> Figures {
         let config = self.sim.config();
         let (half_l, half_dw, depth) = (
-            0.5 * config.field.field_length,
-            0.5 * config.field.defense_area_width,
-            config.field.defense_area_depth,
+            0.5 * config.field.length(),
+            config.field.defense_half_width(),
+            config.field.defense_depth(),
         );
         let max_omega = self.ai.config().max_angular_speed;
         let mut figures = Figures {
@@ -350,7 +353,7 @@ impl Run {
                     "{name}: order beyond the robot's limits {o:?} at {:.3} s",
                     k.t
                 );
-                if let Kick::Flat { speed_mps } | Kick::Chip { speed_mps } = o.kick {
+                if let KickIntent::Flat { speed_mps } | KickIntent::Chip { speed_mps } = o.kick {
                     assert!(speed_mps.is_finite() && speed_mps <= 6.5, "{name}: kick {o:?}");
                 }
             }
@@ -547,7 +550,7 @@ fn one_camera_lost_for_ten_seconds() {
         for o in &k.orders {
             if !k.estimates.iter().any(|e| e.0 == o.id) {
                 unseen_orders += 1;
-                assert!(o.velocity.linear.norm() == 0.0 && o.kick == Kick::None, "{o:?}");
+                assert!(o.velocity.linear.norm() == 0.0 && o.kick == KickIntent::None, "{o:?}");
             }
         }
     }
@@ -641,7 +644,7 @@ fn out_of_field_coordinates() {
     };
     run.run(6.0, &mut Edit { from: 1.0, to: 3.0, edit: far });
     let f = run.check_rules("out of field");
-    let half = 0.5 * run.sim.config().field.field_length + run.sim.config().field.boundary_width;
+    let half = 0.5 * run.sim.config().field.length() + run.sim.config().field.boundary_width();
     let max_x = run
         .ticks
         .iter()

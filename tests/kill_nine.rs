@@ -22,7 +22,8 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
-use smallsize::log::{MatchLog, Topic};
+use smallsize::log::MatchLog;
+use smallsize::topics::Topic;
 
 #[path = "support/reliability.rs"]
 mod reliability;

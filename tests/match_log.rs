@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use smallsize::log::Topic;
+use smallsize::topics::Topic;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("smallsize-test-{}-{name}", std::process::id()));

@@ -1,5 +1,5 @@
 //! `smallsize replay` on the real RobôCIn lab recording: the summary matches the data
-//! README (/work/shared/data/README.md, measured independently of this code), the MCAP it
+//! README (`data/README.md`, measured independently of this code), the MCAP it
 //! writes decodes with the reference Python reader, and replaying that MCAP reproduces the
 //! same figures.
 
@@ -8,8 +8,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-const LOG: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robocin-lab-2023-03-01.log.gz");
+const LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robocin-lab-2023-03-01.log.gz");
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("smallsize-test-{}-{name}", std::process::id()));

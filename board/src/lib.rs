@@ -88,7 +88,7 @@ pub use power::{
 };
 pub use radio::{
     BATTERY_LSB_V, BYTES_PER_ROBOT, CAPACITOR_LSB_V, FRAME_LEN, FrameReceiver, KickCommand,
-    KickKind, MAX_ROBOT_ID, ROBOTS_PER_FRAME, RadioFrame, RobotCommand, START_BYTE, TELEMETRY_LEN,
+    KickKind, MAX_ROBOT_ID, ROBOTS_PER_FRAME, RadioCommand, RadioFrame, START_BYTE, TELEMETRY_LEN,
     TELEMETRY_START_BYTE, Telemetry, WheelCommand, command_bit_rate_bps, crc8, packet_air_time_s,
     radio_frame_len, rf_utilisation, uart_utilisation,
 };

@@ -187,7 +187,7 @@ impl KickCommand {
 
 /// One robot's slot in the command frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct RobotCommand {
+pub struct RadioCommand {
     /// Wheel speeds, wheels 1…4 in the order of the kinematics crate.
     pub wheels: [WheelCommand; 4],
     /// Kick request.
@@ -196,7 +196,7 @@ pub struct RobotCommand {
     pub dribble: bool,
 }
 
-impl RobotCommand {
+impl RadioCommand {
     fn kick_byte(&self) -> u8 {
         let kind = match self.kick.kind {
             KickKind::None => 0u8,
@@ -242,7 +242,7 @@ impl RobotCommand {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct RadioFrame {
     /// Slots 0…5; a robot reads the slot of its ID.
-    pub robots: [RobotCommand; ROBOTS_PER_FRAME],
+    pub robots: [RadioCommand; ROBOTS_PER_FRAME],
 }
 
 impl RadioFrame {
@@ -278,7 +278,7 @@ impl RadioFrame {
             for w in 0..4 {
                 robot.wheels[w] = WheelCommand::from_wire(bytes[base + w], base + w)?;
             }
-            let (kick, dribble) = RobotCommand::from_kick_byte(bytes[base + 4], base + 4)?;
+            let (kick, dribble) = RadioCommand::from_kick_byte(bytes[base + 4], base + 4)?;
             robot.kick = kick;
             robot.dribble = dribble;
         }
@@ -483,7 +483,7 @@ mod tests {
 
     #[test]
     fn kick_byte_layout() {
-        let r = RobotCommand {
+        let r = RadioCommand {
             wheels: [WheelCommand::default(); 4],
             kick: KickCommand::new(KickKind::Chip, 9).unwrap(),
             dribble: true,

@@ -3,8 +3,8 @@
 
 use proptest::prelude::*;
 use smallsize_board::{
-    BoardDescription, CheckId, FRAME_LEN, FrameReceiver, KickCommand, KickKind, Kicker, RadioFrame,
-    RobotCommand, TELEMETRY_LEN, Telemetry, WheelCommand, boost_charge_time_s,
+    BoardDescription, CheckId, FRAME_LEN, FrameReceiver, KickCommand, KickKind, Kicker,
+    RadioCommand, RadioFrame, TELEMETRY_LEN, Telemetry, WheelCommand, boost_charge_time_s,
     buck_operating_point, kicker_charge, run_checks, trip_current_a, trip_currents,
 };
 
@@ -20,9 +20,9 @@ fn kick() -> impl Strategy<Value = KickCommand> {
     ]
 }
 
-fn robot() -> impl Strategy<Value = RobotCommand> {
+fn robot() -> impl Strategy<Value = RadioCommand> {
     (proptest::array::uniform4(wheel()), kick(), any::<bool>())
-        .prop_map(|(wheels, kick, dribble)| RobotCommand { wheels, kick, dribble })
+        .prop_map(|(wheels, kick, dribble)| RadioCommand { wheels, kick, dribble })
 }
 
 fn frame() -> impl Strategy<Value = RadioFrame> {

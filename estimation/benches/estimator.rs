@@ -4,8 +4,9 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use smallsize_estimation::{
-    AugmentedEstimator, DelayCompensator, DelaySystem, FieldVelocity, GainSchedule, Pose, PoseNoise,
+    AugmentedEstimator, DelayCompensator, DelaySystem, GainSchedule, PoseNoise,
 };
+use smallsize_types::{FieldVelocity, Pose};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {

@@ -8,7 +8,11 @@
 //!   ball slides at `sliding_deceleration` until its speed falls to `switch_ratio` of the
 //!   kick speed, then rolls at `rolling_deceleration` until it stops. Straight-line motion.
 //!
-//! Positions m, field frame; times s (any epoch, increasing); velocities m/s.
+//! Positions m, field frame; times s (any epoch, increasing); velocities m/s. The model's
+//! parameters are a `smallsize_types` [`BallModel`] (the published SSL values are
+//! [`BallModel::SSL`]).
+
+use smallsize_types::BallModel;
 
 use crate::EstimationError;
 
@@ -77,50 +81,6 @@ pub fn thesis_extrapolate(samples: &[BallSample], horizon: f64) -> Option<[f64; 
     Some([x, line.y_at(x)])
 }
 
-/// Parameters of the two-phase ball model (published SSL values in [`Self::SSL`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BallModel {
-    /// Deceleration while sliding, m/s² (> 0).
-    pub sliding_deceleration: f64,
-    /// Deceleration while rolling, m/s² (> 0).
-    pub rolling_deceleration: f64,
-    /// Speed at the slide → roll switch as a fraction of the kick speed, in `(0, 1]`.
-    pub switch_ratio: f64,
-}
-
-impl BallModel {
-    /// Slide 3 m/s², roll 0.3 m/s², switch at 0.6 of the kick speed.
-    pub const SSL: Self =
-        Self { sliding_deceleration: 3.0, rolling_deceleration: 0.3, switch_ratio: 0.6 };
-
-    /// A validated model.
-    ///
-    /// # Errors
-    /// [`EstimationError::OutOfRange`] for a parameter outside its range.
-    pub fn new(
-        sliding_deceleration: f64,
-        rolling_deceleration: f64,
-        switch_ratio: f64,
-    ) -> Result<Self, EstimationError> {
-        for (name, value) in [
-            ("sliding_deceleration", sliding_deceleration),
-            ("rolling_deceleration", rolling_deceleration),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(EstimationError::OutOfRange { name, value, expected: "> 0" });
-            }
-        }
-        if !(switch_ratio > 0.0 && switch_ratio <= 1.0) {
-            return Err(EstimationError::OutOfRange {
-                name: "switch_ratio",
-                value: switch_ratio,
-                expected: "0 < ratio ≤ 1",
-            });
-        }
-        Ok(Self { sliding_deceleration, rolling_deceleration, switch_ratio })
-    }
-}
-
 /// Phase of the ball's motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BallPhase {
@@ -133,9 +93,9 @@ pub enum BallPhase {
     Rolling,
 }
 
-/// A ball state: time, position, velocity and phase.
+/// The estimated (or predicted) state of the ball: time, position, velocity and phase.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BallState {
+pub struct BallEstimate {
     /// Time, s.
     pub t: f64,
     /// Position, m, field frame.
@@ -158,7 +118,7 @@ pub struct Crossing {
 /// Below this speed (m/s) the ball counts as stationary.
 pub const STATIONARY_SPEED: f64 = 1e-3;
 
-impl BallState {
+impl BallEstimate {
     /// A freshly kicked ball: sliding, switching at `switch_ratio·|velocity|`.
     pub fn kicked(t: f64, position: [f64; 2], velocity: [f64; 2], model: &BallModel) -> Self {
         let speed = velocity[0].hypot(velocity[1]);
@@ -214,14 +174,14 @@ impl BallState {
     }
 
     /// The state at time `t` (s; clamped to `≥ self.t`).
-    pub fn at(&self, model: &BallModel, t: f64) -> BallState {
+    pub fn at(&self, model: &BallModel, t: f64) -> BallEstimate {
         let Some(dir) = self.direction() else {
-            return BallState { t, velocity: [0.0; 2], phase: BallPhase::Rolling, ..*self };
+            return BallEstimate { t, velocity: [0.0; 2], phase: BallPhase::Rolling, ..*self };
         };
         let (d, v) = self.travel(model, t - self.t);
         let sliding_left = matches!(self.segments(model), [(s, _, _), _] if s > t - self.t)
             && matches!(self.phase, BallPhase::Sliding { .. });
-        BallState {
+        BallEstimate {
             t,
             position: [self.position[0] + d * dir[0], self.position[1] + d * dir[1]],
             velocity: [v * dir[0], v * dir[1]],
@@ -279,7 +239,7 @@ impl BallState {
     }
 }
 
-/// Fits a [`BallState`] to recent samples and predicts with a [`BallModel`].
+/// Fits a [`BallEstimate`] to recent samples and predicts with a [`BallModel`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BallPredictor {
     model: BallModel,
@@ -316,7 +276,7 @@ impl BallPredictor {
     /// # Errors
     /// [`EstimationError::TooFewSamples`], [`EstimationError::NonFinite`] (`"ball sample"`),
     /// [`EstimationError::OutOfRange`] (`"sample time"`) if times do not increase.
-    pub fn fit(&self, samples: &[BallSample]) -> Result<BallState, EstimationError> {
+    pub fn fit(&self, samples: &[BallSample]) -> Result<BallEstimate, EstimationError> {
         let window = &samples[samples.len().saturating_sub(self.window)..];
         if window.len() < 3 {
             return Err(EstimationError::TooFewSamples { needed: 3, got: window.len() });
@@ -337,7 +297,7 @@ impl BallPredictor {
         let (p0, v0, _) = fit_line(window, last.t, 0.0, [0.0; 2]);
         let speed = v0[0].hypot(v0[1]);
         if speed <= STATIONARY_SPEED {
-            return Ok(BallState {
+            return Ok(BallEstimate {
                 t: last.t,
                 position: p0,
                 velocity: [0.0; 2],
@@ -352,14 +312,14 @@ impl BallPredictor {
             let speed_end = vs[0].hypot(vs[1]);
             let speed_first = speed_end - self.model.sliding_deceleration * tau0;
             let switch_speed = (self.model.switch_ratio * speed_first).min(speed_end);
-            Ok(BallState {
+            Ok(BallEstimate {
                 t: last.t,
                 position: ps,
                 velocity: vs,
                 phase: BallPhase::Sliding { switch_speed },
             })
         } else {
-            Ok(BallState { t: last.t, position: pr, velocity: vr, phase: BallPhase::Rolling })
+            Ok(BallEstimate { t: last.t, position: pr, velocity: vr, phase: BallPhase::Rolling })
         }
     }
 }
@@ -399,7 +359,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    fn track(state: &BallState, model: &BallModel, n: usize, dt: f64) -> Vec<BallSample> {
+    fn track(state: &BallEstimate, model: &BallModel, n: usize, dt: f64) -> Vec<BallSample> {
         (0..n)
             .map(|i| {
                 let s = state.at(model, state.t + i as f64 * dt);
@@ -411,7 +371,7 @@ mod tests {
     #[test]
     fn thesis_line_breaks_on_vertical_motion_but_time_fit_does_not() {
         let m = BallModel::SSL;
-        let start = BallState {
+        let start = BallEstimate {
             t: 0.0,
             position: [1.0, -1.0],
             velocity: [0.0, 2.0],
@@ -452,7 +412,7 @@ mod tests {
     fn kicked_ball_stop_distance_matches_closed_form() {
         let m = BallModel::SSL;
         let v0: f64 = 5.0;
-        let b = BallState::kicked(0.0, [0.0, 0.0], [v0, 0.0], &m);
+        let b = BallEstimate::kicked(0.0, [0.0, 0.0], [v0, 0.0], &m);
         let vs = m.switch_ratio * v0;
         let slide = (v0 * v0 - vs * vs) / (2.0 * m.sliding_deceleration);
         let roll = vs * vs / (2.0 * m.rolling_deceleration);
@@ -472,8 +432,8 @@ mod tests {
         ) {
             let m = BallModel::SSL;
             let vel = [v * angle.cos(), v * angle.sin()];
-            let b = if kicked { BallState::kicked(0.0, [x0, y0], vel, &m) }
-                else { BallState { t: 0.0, position: [x0, y0], velocity: vel, phase: BallPhase::Rolling } };
+            let b = if kicked { BallEstimate::kicked(0.0, [x0, y0], vel, &m) }
+                else { BallEstimate { t: 0.0, position: [x0, y0], velocity: vel, phase: BallPhase::Rolling } };
             let goal_x = 4.5;
             let stop = b.stop(&m);
             prop_assert!(stop.point.iter().all(|c| c.is_finite()) && stop.t.is_finite());

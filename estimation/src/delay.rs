@@ -172,7 +172,7 @@ impl DelaySystem {
     }
 
     /// The steady-state Kalman estimator of this system from its closed-form structure,
-    /// without a Riccati iteration (about 0.7 µs at D = 8, see the crate docs): the same
+    /// without a Riccati iteration (its cost is in `BENCHMARKS.md`): the same
     /// `L`, `M`, `P`, `Z` as [`crate::steady_state_kalman`] on [`Self::noise_model`]
     /// (`iterations` = 0, `relative_residual` = the DARE residual of the closed form).
     ///

@@ -9,87 +9,25 @@
 //! A dropped vision frame is a frame without step 1 (prediction only). The heading is
 //! unwrapped internally: the innovation `θ_z − θ̂` is wrapped to `(−π, π]`, so a measurement
 //! that jumps from `+π` to `−π` is a small step; [`Pose::theta`] of an estimate is wrapped.
+//! [`Pose`], [`FieldVelocity`] and [`wrap_angle`] are `smallsize_types`'.
 #![allow(non_snake_case)]
 
-use std::f64::consts::PI;
-
 use faer::{Col, Mat};
+use smallsize_types::{FieldVelocity, Pose, wrap_angle};
 
 use crate::EstimationError;
 use crate::delay::{DelaySystem, POSE_DIM, PoseNoise, random_walk_variance};
 use crate::kalman::steady_state_kalman;
 
-/// A pose in the field frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Pose {
-    /// x, m.
-    pub x: f64,
-    /// y, m.
-    pub y: f64,
-    /// Heading, rad, counter-clockwise from the field x axis.
-    pub theta: f64,
-}
-
-impl Pose {
-    /// A pose from its coordinates (m, m, rad).
-    pub const fn new(x: f64, y: f64, theta: f64) -> Self {
-        Self { x, y, theta }
-    }
-
-    fn to_array(self) -> [f64; 3] {
-        [self.x, self.y, self.theta]
-    }
-
-    fn from_array(v: [f64; 3]) -> Self {
-        Self { x: v[0], y: v[1], theta: v[2] }
-    }
-
-    fn check(self, input: &'static str) -> Result<(), EstimationError> {
-        if self.to_array().iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(EstimationError::NonFinite { input })
-        }
-    }
-}
-
-/// A commanded velocity in the field frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FieldVelocity {
-    /// x velocity, m/s.
-    pub vx: f64,
-    /// y velocity, m/s.
-    pub vy: f64,
-    /// Angular velocity, rad/s, positive counter-clockwise.
-    pub omega: f64,
-}
-
-impl FieldVelocity {
-    /// A velocity from its components (m/s, m/s, rad/s).
-    pub const fn new(vx: f64, vy: f64, omega: f64) -> Self {
-        Self { vx, vy, omega }
-    }
-
-    fn displacement(self, dt: f64) -> [f64; 3] {
-        [self.vx * dt, self.vy * dt, self.omega * dt]
-    }
-}
-
-/// Wraps an angle to `(−π, π]`, rad.
-pub fn wrap_angle(theta: f64) -> f64 {
-    let w = theta - 2.0 * PI * ((theta + PI) / (2.0 * PI)).floor();
-    if w <= -PI { w + 2.0 * PI } else { w }
+fn check_pose(pose: Pose, input: &'static str) -> Result<(), EstimationError> {
+    if pose.is_finite() { Ok(()) } else { Err(EstimationError::NonFinite { input }) }
 }
 
 fn check_step(u: FieldVelocity, dt: f64) -> Result<(), EstimationError> {
     if !(dt.is_finite() && dt > 0.0) {
         return Err(EstimationError::InvalidPeriod { period: dt });
     }
-    if [u.vx, u.vy, u.omega].iter().all(|v| v.is_finite()) {
-        Ok(())
-    } else {
-        Err(EstimationError::NonFinite { input: "velocity" })
-    }
+    if u.is_finite() { Ok(()) } else { Err(EstimationError::NonFinite { input: "velocity" }) }
 }
 
 /// Innovation `z − ŝ` with the heading difference wrapped to `(−π, π]`.
@@ -123,7 +61,7 @@ impl AugmentedEstimator {
         noise: &PoseNoise,
         initial: Pose,
     ) -> Result<Self, EstimationError> {
-        initial.check("initial")?;
+        check_pose(initial, "initial")?;
         let model = system.noise_model(noise)?;
         let A = system.a();
         let gains = steady_state_kalman(A.as_ref(), system.c().as_ref(), &model)?;
@@ -152,7 +90,7 @@ impl AugmentedEstimator {
     /// # Errors
     /// [`EstimationError::NonFinite`] (`"measurement"`); the state is then unchanged.
     pub fn correct(&mut self, measurement: Pose) -> Result<Pose, EstimationError> {
-        measurement.check("measurement")?;
+        check_pose(measurement, "measurement")?;
         let e = innovation(measurement.to_array(), self.slot(self.system.delay()));
         // ŝ_a ← ŝ_a + M e
         for k in 0..POSE_DIM {
@@ -242,7 +180,7 @@ impl DelayCompensator {
         initial: Pose,
     ) -> Result<Self, EstimationError> {
         noise.validate()?;
-        initial.check("initial")?;
+        check_pose(initial, "initial")?;
         let T = system.period();
         let steady_gain = system.structured_gain(noise)?;
         let variance = core::array::from_fn(|k| {
@@ -265,7 +203,7 @@ impl DelayCompensator {
     /// # Errors
     /// [`EstimationError::NonFinite`] (`"measurement"`); the state is then unchanged.
     pub fn correct(&mut self, measurement: Pose) -> Result<Pose, EstimationError> {
-        measurement.check("measurement")?;
+        check_pose(measurement, "measurement")?;
         let e = innovation(measurement.to_array(), self.oldest);
         for k in 0..POSE_DIM {
             let gain = match self.schedule {
@@ -345,7 +283,10 @@ mod tests {
     use proptest::prelude::*;
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg64Mcg;
+    use std::f64::consts::PI;
 
+    // Pins the shared `smallsize_types::wrap_angle` (this crate's own before the vocabulary
+    // crate) that the innovation and the estimates wrap the heading with.
     #[test]
     fn wrap_angle_range() {
         for k in -20..20 {

@@ -1,5 +1,5 @@
 //! The discrete steady-state Kalman estimator with MATLAB `kalman` semantics
-//! (thesis 6.14–6.21, with the discrete-time gain correction of MISSION.md).
+//! (thesis 6.14–6.21, with the discrete-time form of the thesis's gain (6.19)).
 //!
 //! Model: `x(t+1) = A x(t) + B u(t) + G w(t)`, `y(t) = C x(t) + H w(t) + v(t)`,
 //! `E[wwᵀ] = Q`, `E[vvᵀ] = R`, `E[wvᵀ] = N`.

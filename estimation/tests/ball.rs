@@ -4,8 +4,9 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
 use smallsize_estimation::{
-    BallModel, BallPhase, BallPredictor, BallSample, BallState, thesis_extrapolate,
+    BallEstimate, BallPhase, BallPredictor, BallSample, thesis_extrapolate,
 };
+use smallsize_types::BallModel;
 
 const FRAME: f64 = 1.0 / 60.0;
 const NOISE_M: f64 = 0.002;
@@ -22,7 +23,7 @@ fn errors(
     seed: u64,
     trials: usize,
     window: usize,
-    make: impl Fn(&mut Pcg64Mcg) -> BallState,
+    make: impl Fn(&mut Pcg64Mcg) -> BallEstimate,
 ) -> (f64, f64) {
     let model = BallModel::SSL;
     let predictor = BallPredictor::new(model, window).unwrap();
@@ -65,7 +66,7 @@ fn rolling_ball_one_second_ahead() {
     let (base, ours) = errors(11, 400, 12, |rng| {
         let d = direction(rng);
         let v = rng.random_range(0.5..3.0);
-        BallState {
+        BallEstimate {
             t: 0.0,
             position: [0.0, 0.0],
             velocity: [v * d[0], v * d[1]],
@@ -87,7 +88,7 @@ fn kicked_ball_one_second_ahead() {
     let (base, ours) = errors(12, 400, 12, |rng| {
         let d = direction(rng);
         let v = rng.random_range(2.0..6.5);
-        BallState::kicked(0.0, [0.0, 0.0], [v * d[0], v * d[1]], &BallModel::SSL)
+        BallEstimate::kicked(0.0, [0.0, 0.0], [v * d[0], v * d[1]], &BallModel::SSL)
     });
     println!(
         "kicked ball, 1 s ahead: median error thesis baseline {:.1} cm, model {:.1} cm",

@@ -6,9 +6,10 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
 use smallsize_estimation::{
-    AugmentedEstimator, DelayCompensator, DelaySystem, FieldVelocity, GainSchedule, Pose,
-    PoseNoise, spectral_radius, steady_state_kalman, thesis_literal_gain, wrap_angle,
+    AugmentedEstimator, DelayCompensator, DelaySystem, GainSchedule, PoseNoise, spectral_radius,
+    steady_state_kalman, thesis_literal_gain,
 };
+use smallsize_types::{FieldVelocity, Pose, wrap_angle};
 
 const T: f64 = 1.0 / 60.0;
 
@@ -89,9 +90,9 @@ fn simulate(
         }
         // The true robot executes the command with velocity noise.
         truth = Pose::new(
-            truth.x + dt * (u.vx + noise.velocity_std[0] * unit.sample(&mut rng)),
-            truth.y + dt * (u.vy + noise.velocity_std[1] * unit.sample(&mut rng)),
-            truth.theta + dt * (u.omega + noise.velocity_std[2] * unit.sample(&mut rng)),
+            truth.x + dt * (u.linear.x + noise.velocity_std[0] * unit.sample(&mut rng)),
+            truth.y + dt * (u.linear.y + noise.velocity_std[1] * unit.sample(&mut rng)),
+            truth.theta + dt * (u.angular + noise.velocity_std[2] * unit.sample(&mut rng)),
         );
         history.push(truth);
         t += dt;

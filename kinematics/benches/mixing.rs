@@ -6,9 +6,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, DVector, Isometry2, Vector2};
-use smallsize_kinematics::{
-    BodyVelocity, DEFAULT_CONTACT_RADIUS_M, PoseController, RobotGeometry, THESIS_WHEEL_ANGLES_DEG,
-};
+use smallsize_kinematics::{PoseController, RobotGeometry};
+use smallsize_types::{BodyVelocity, THESIS_WHEEL_ANGLES_DEG, WHEEL_CONTACT_RADIUS_M};
 
 /// A fixed spread of commands (no RNG needed): some feasible, most saturating; about
 /// 40 % ask for more rotation (|ω| > 35 rad/s) than the wheels can give alone, which
@@ -30,7 +29,7 @@ fn naive_trig(angles_deg: &[f64; 4], v: &BodyVelocity, limit: f64) -> [f64; 4] {
     let mut s = [0.0; 4];
     for (n, deg) in angles_deg.iter().enumerate() {
         let a = deg.to_radians();
-        let (x, y) = (DEFAULT_CONTACT_RADIUS_M * a.sin(), DEFAULT_CONTACT_RADIUS_M * a.cos());
+        let (x, y) = (WHEEL_CONTACT_RADIUS_M * a.sin(), WHEEL_CONTACT_RADIUS_M * a.cos());
         s[n] =
             -v.linear.x * a.cos() + v.linear.y * a.sin() + (x * a.sin() + y * a.cos()) * v.angular;
     }

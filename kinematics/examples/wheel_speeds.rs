@@ -2,7 +2,8 @@
 //! 1 rad/s (the crate-level doc example, runnable with visible output):
 //! `cargo run -p smallsize-kinematics --example wheel_speeds`.
 
-use smallsize_kinematics::{BodyVelocity, RobotGeometry};
+use smallsize_kinematics::RobotGeometry;
+use smallsize_types::BodyVelocity;
 
 fn main() {
     let robot = RobotGeometry::thesis();

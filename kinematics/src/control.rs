@@ -1,8 +1,9 @@
 //! The thesis's pose controller (6.6): pose error → field velocity → robot velocity.
 
 use nalgebra::Isometry2;
+use smallsize_types::{BodyVelocity, FieldVelocity};
 
-use crate::{BodyVelocity, FieldVelocity, KinematicsError, field_to_robot};
+use crate::{KinematicsError, field_to_robot};
 
 /// Proportional pose controller of thesis (6.6),
 ///
@@ -118,9 +119,10 @@ impl PoseController {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{robot_to_field, wrap_angle};
+    use crate::robot_to_field;
     use nalgebra::Vector2;
     use proptest::prelude::*;
+    use smallsize_types::wrap_angle;
     use std::f64::consts::PI;
 
     const T: f64 = 1.0 / 60.0;

@@ -1,56 +1,12 @@
-//! Velocities in the robot and field frames and the rotations between them.
+//! The rotations of a velocity between the robot and field frames. The velocities,
+//! [`BodyVelocity`] and [`FieldVelocity`], are `smallsize_types`'.
 //!
 //! Both frames are right-handed with angles counter-clockwise positive. The robot pose in
 //! the field is an [`Isometry2`]: translation = robot centre (m, field frame), rotation =
 //! heading `θ` (rad, from field `+x` to robot `+x`).
 
-use nalgebra::{Isometry2, Vector2, Vector3};
-
-/// A rigid-body velocity in the **robot** frame (`x` forward, `y` left).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BodyVelocity {
-    /// Velocity of the robot centre `[v_x, v_y]`, m/s, robot frame.
-    pub linear: Vector2<f64>,
-    /// Angular velocity `ω`, rad/s, positive counter-clockwise (seen from above).
-    pub angular: f64,
-}
-
-/// A rigid-body velocity in the **field** frame.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct FieldVelocity {
-    /// Velocity of the robot centre `[ẋ, ẏ]`, m/s, field frame.
-    pub linear: Vector2<f64>,
-    /// Angular velocity `θ̇`, rad/s, positive counter-clockwise (same in both frames).
-    pub angular: f64,
-}
-
-macro_rules! velocity_helpers {
-    ($t:ty) => {
-        impl $t {
-            /// From components: `v_x`, `v_y` in m/s and `ω` in rad/s.
-            pub const fn new(vx: f64, vy: f64, omega: f64) -> Self {
-                Self { linear: Vector2::new(vx, vy), angular: omega }
-            }
-
-            /// From the stacked vector `[v_x, v_y, ω]` (m/s, m/s, rad/s).
-            pub fn from_vector(v: &Vector3<f64>) -> Self {
-                Self::new(v.x, v.y, v.z)
-            }
-
-            /// The stacked vector `[v_x, v_y, ω]` (m/s, m/s, rad/s).
-            pub fn to_vector(&self) -> Vector3<f64> {
-                Vector3::new(self.linear.x, self.linear.y, self.angular)
-            }
-
-            /// Whether every component is finite.
-            pub fn is_finite(&self) -> bool {
-                self.linear.x.is_finite() && self.linear.y.is_finite() && self.angular.is_finite()
-            }
-        }
-    };
-}
-velocity_helpers!(BodyVelocity);
-velocity_helpers!(FieldVelocity);
+use nalgebra::Isometry2;
+use smallsize_types::{BodyVelocity, FieldVelocity};
 
 /// Expresses a field-frame velocity in the robot frame of a robot at `pose`:
 /// `v_robot = R(θ)ᵀ v`, `ω` unchanged. `R(θ)ᵀ` is the matrix `r(θ)` of thesis (6.6).
@@ -70,21 +26,12 @@ pub fn robot_to_field(velocity: &BodyVelocity, pose: &Isometry2<f64>) -> FieldVe
     }
 }
 
-/// Wraps an angle (rad) into `(−π, π]`. Non-finite input is returned unchanged.
-pub fn wrap_angle(angle: f64) -> f64 {
-    use std::f64::consts::{PI, TAU};
-    if !angle.is_finite() {
-        return angle;
-    }
-    let wrapped = angle - TAU * ((angle + PI) / TAU).floor();
-    // `wrapped` is in [−π, π); map −π (and rounding just below it) to +π.
-    if wrapped <= -PI { wrapped + TAU } else { wrapped }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector2;
     use proptest::prelude::*;
+    use smallsize_types::wrap_angle;
     use std::f64::consts::PI;
 
     fn pose(x: f64, y: f64, theta: f64) -> Isometry2<f64> {
@@ -139,6 +86,9 @@ mod tests {
         }
     }
 
+    // This test and `wrap_angle_lands_in_half_open_interval_…` above pin the shared
+    // `smallsize_types::wrap_angle` (this crate's own before the vocabulary crate), which
+    // this crate's tests and its users compare headings with.
     #[test]
     fn wrap_angle_edges() {
         assert_eq!(wrap_angle(PI), PI);

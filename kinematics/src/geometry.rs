@@ -1,5 +1,7 @@
 //! The wheel layout: where each wheel touches the floor, which way it drives, and the
-//! drivetrain that turns motor speed into rim speed.
+//! drivetrain that turns motor speed into rim speed. The [`Wheel`] type and the thesis
+//! robot's parameters (drive angles, contact radius, wheel radius, gear ratio, motor speed)
+//! are `smallsize_types`'; this module builds the validated layout from them.
 //!
 //! | symbol | meaning | unit |
 //! |---|---|---|
@@ -11,28 +13,10 @@
 //! | `J⁺ = (JᵀJ)⁻¹Jᵀ` | least-squares inverse, precomputed once | |
 //! | `P = I − J J⁺` | projector onto wheel speeds no rigid motion explains | |
 
-use nalgebra::{Cholesky, Matrix3, Point2, SMatrix, Vector2};
+use nalgebra::{Cholesky, Matrix3, SMatrix};
+use smallsize_types::{GEAR_RATIO, THESIS_MOTOR_SPEED_LIMIT_RPM, WHEEL_RADIUS_M, Wheel};
 
 use crate::KinematicsError;
-
-/// Wheel drive angles `α_n` of the thesis robot, degrees (thesis §6.2).
-pub const THESIS_WHEEL_ANGLES_DEG: [f64; 4] = [21.46, 158.54, 222.48, 317.56];
-
-/// Rated speed of the thesis's 30 W brushless motors, rpm (thesis §6.2).
-pub const THESIS_MOTOR_SPEED_LIMIT_RPM: f64 = 4370.0;
-
-/// Distance from the robot centre to each wheel's contact point, m.
-///
-/// **Assumed**: the thesis gives no value; 0.080 m fits the 0.18 m robot diameter.
-pub const DEFAULT_CONTACT_RADIUS_M: f64 = 0.080;
-
-/// Wheel radius, m. **Assumed** (the thesis gives none): a common 54 mm SSL omni wheel.
-pub const DEFAULT_WHEEL_RADIUS_M: f64 = 0.027;
-
-/// Motor revolutions per wheel revolution. **Assumed** (the thesis gives none): chosen so
-/// that, with [`DEFAULT_WHEEL_RADIUS_M`] and the 4370 rpm motors, the thesis layout's top
-/// forward speed is 3.02 m/s, matching the thesis's "about 3 m/s".
-pub const DEFAULT_GEAR_RATIO: f64 = 4.4;
 
 /// Least reciprocal condition number (smallest over largest singular value) of the mixing
 /// matrix with its ω column divided by the layout size `max |p_n|`, accepted by
@@ -55,50 +39,6 @@ pub fn rad_per_s_to_rpm(rad_per_s: f64) -> f64 {
     rad_per_s * RPM_PER_RAD_PER_S
 }
 
-/// One omni wheel: where it touches the floor and which way it pushes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wheel {
-    /// Contact point, m, robot frame (`x` forward, `y` left).
-    pub position: Point2<f64>,
-    /// Drive angle `β`, rad: direction in which the contact point moves for a positive
-    /// wheel speed, measured from robot `+x`, counter-clockwise.
-    pub drive_angle: f64,
-}
-
-impl Wheel {
-    /// A wheel from the thesis's drive angle `α` (rad) at `contact_radius` (m) from the
-    /// centre, axle pointing at the centre.
-    ///
-    /// Thesis (6.5) multiplies `v_x` by `−cos α` and `v_y` by `sin α`, so the drive
-    /// direction is `d = (−cos α, sin α)`, i.e. `β = π − α`. The contact point is the one
-    /// for which `d` is the counter-clockwise tangent, `p = R (sin α, cos α)`: `α` is the
-    /// angle between the wheel's radial line and the robot's lateral (`y`) axis.
-    pub fn from_thesis_angle(alpha: f64, contact_radius: f64) -> Self {
-        let (s, c) = alpha.sin_cos();
-        Self {
-            position: Point2::new(contact_radius * s, contact_radius * c),
-            drive_angle: std::f64::consts::PI - alpha,
-        }
-    }
-
-    /// A wheel at polar angle `phi` (rad, CCW from robot `+x`) and `contact_radius` (m),
-    /// axle pointing at the centre, driving counter-clockwise (`β = φ + π/2`): the usual
-    /// convention for importers' layouts.
-    pub fn tangential(phi: f64, contact_radius: f64) -> Self {
-        let (s, c) = phi.sin_cos();
-        Self {
-            position: Point2::new(contact_radius * c, contact_radius * s),
-            drive_angle: phi + std::f64::consts::FRAC_PI_2,
-        }
-    }
-
-    /// Unit drive direction `d = (cos β, sin β)`, robot frame.
-    pub fn drive_direction(&self) -> Vector2<f64> {
-        let (s, c) = self.drive_angle.sin_cos();
-        Vector2::new(c, s)
-    }
-}
-
 /// The drivetrain shared by all wheels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drivetrain {
@@ -112,12 +52,12 @@ pub struct Drivetrain {
 }
 
 impl Drivetrain {
-    /// The thesis robot: 4370 rpm motors with the assumed [`DEFAULT_WHEEL_RADIUS_M`] and
-    /// [`DEFAULT_GEAR_RATIO`].
+    /// The thesis robot: [`THESIS_MOTOR_SPEED_LIMIT_RPM`] motors with the assumed
+    /// [`WHEEL_RADIUS_M`] and [`GEAR_RATIO`].
     pub fn thesis() -> Self {
         Self {
-            wheel_radius: DEFAULT_WHEEL_RADIUS_M,
-            gear_ratio: DEFAULT_GEAR_RATIO,
+            wheel_radius: WHEEL_RADIUS_M,
+            gear_ratio: GEAR_RATIO,
             motor_speed_limit: rpm_to_rad_per_s(THESIS_MOTOR_SPEED_LIMIT_RPM),
         }
     }
@@ -172,15 +112,13 @@ pub struct RobotGeometry<const N: usize = 4> {
 }
 
 impl RobotGeometry<4> {
-    /// The thesis robot: drive angles [`THESIS_WHEEL_ANGLES_DEG`] at
-    /// [`DEFAULT_CONTACT_RADIUS_M`], [`Drivetrain::thesis`].
+    /// The thesis robot: [`Wheel::thesis`] (drive angles
+    /// [`THESIS_WHEEL_ANGLES_DEG`](smallsize_types::THESIS_WHEEL_ANGLES_DEG) at
+    /// [`WHEEL_CONTACT_RADIUS_M`](smallsize_types::WHEEL_CONTACT_RADIUS_M)),
+    /// [`Drivetrain::thesis`].
     pub fn thesis() -> Self {
-        Self::from_thesis_angles(
-            THESIS_WHEEL_ANGLES_DEG.map(f64::to_radians),
-            DEFAULT_CONTACT_RADIUS_M,
-            Drivetrain::thesis(),
-        )
-        .expect("the thesis layout is a valid geometry (pinned by a unit test)")
+        Self::new(Wheel::thesis(), Drivetrain::thesis())
+            .expect("the thesis layout is a valid geometry (pinned by a unit test)")
     }
 }
 
@@ -343,14 +281,16 @@ fn check_angles(angles: &[f64]) -> Result<(), KinematicsError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Point2;
     use proptest::prelude::*;
+    use smallsize_types::{THESIS_WHEEL_ANGLES_DEG, WHEEL_CONTACT_RADIUS_M};
 
     #[test]
     fn thesis_geometry_is_valid_and_matches_its_constants() {
         let g = RobotGeometry::thesis();
         assert_eq!(g.wheels().len(), 4);
         for (w, a) in g.wheels().iter().zip(THESIS_WHEEL_ANGLES_DEG) {
-            assert!((w.position.coords.norm() - DEFAULT_CONTACT_RADIUS_M).abs() < 1e-15);
+            assert!((w.position.coords.norm() - WHEEL_CONTACT_RADIUS_M).abs() < 1e-15);
             // Axle through the centre: the drive direction is perpendicular to the radius.
             assert!(w.drive_direction().dot(&w.position.coords).abs() < 1e-15);
             assert!((w.drive_angle - (180.0 - a).to_radians()).abs() < 1e-15);
@@ -391,7 +331,7 @@ mod tests {
             }
             let g = RobotGeometry::thesis();
             let (p, q) = (g.wheels()[i].position, g.wheels()[mirror].position);
-            let tol = DEFAULT_CONTACT_RADIUS_M * offset_deg.to_radians() + 1e-15;
+            let tol = WHEEL_CONTACT_RADIUS_M * offset_deg.to_radians() + 1e-15;
             prop_assert!((p.x - q.x).abs() <= tol && (p.y + q.y).abs() <= tol);
         }
 

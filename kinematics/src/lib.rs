@@ -2,6 +2,13 @@
 //! least-squares inverse with a slip residual, field ↔ robot frames, the pose controller
 //! (6.6) and saturation that keeps the commanded direction.
 //!
+//! The vocabulary it speaks comes from `smallsize_types`: the velocities
+//! [`BodyVelocity`] and [`FieldVelocity`], the [`Wheel`], and the thesis robot's
+//! parameters ([`THESIS_WHEEL_ANGLES_DEG`], [`THESIS_MOTOR_SPEED_LIMIT_RPM`],
+//! [`WHEEL_CONTACT_RADIUS_M`], [`WHEEL_RADIUS_M`], [`GEAR_RATIO`]). Import them from there;
+//! this crate adds the layout ([`RobotGeometry`], [`Drivetrain`]), the frame rotations, the
+//! pose controller and saturation.
+//!
 //! # Frames and units
 //! - **Robot frame**: origin at the robot centre, `x` forward (through the kicker), `y`
 //!   to the left, angles and `ω` counter-clockwise seen from above. [`BodyVelocity`]
@@ -45,8 +52,8 @@
 //! as published; the tests allow for it).
 //!
 //! The thesis gives no wheel radius, gear ratio or wheel-circle radius; the defaults
-//! ([`DEFAULT_WHEEL_RADIUS_M`], [`DEFAULT_GEAR_RATIO`], [`DEFAULT_CONTACT_RADIUS_M`]) are
-//! assumptions, chosen so that the 4370 rpm motors give the thesis's ~3 m/s top speed.
+//! ([`WHEEL_RADIUS_M`], [`GEAR_RATIO`], [`WHEEL_CONTACT_RADIUS_M`]) are assumptions,
+//! chosen so that the 4370 rpm motors give the thesis's ~3 m/s top speed.
 //!
 //! # Saturation
 //! Both variants send `(λ v, κ ω)` with `λ, κ ∈ [0, 1]`, so the direction of travel is
@@ -58,7 +65,8 @@
 //!
 //! # Example
 //! ```
-//! use smallsize_kinematics::{BodyVelocity, RobotGeometry};
+//! use smallsize_kinematics::RobotGeometry;
+//! use smallsize_types::BodyVelocity;
 //!
 //! let robot = RobotGeometry::thesis(); // 4 wheels, 21.46°, 158.54°, 222.48°, 317.56°
 //! let mut lines = Vec::new();
@@ -92,6 +100,15 @@
 //! assert_eq!(sent.velocity.angular, 2.0);
 //! # Ok::<(), smallsize_kinematics::KinematicsError>(())
 //! ```
+//!
+//! [`BodyVelocity`]: smallsize_types::BodyVelocity
+//! [`FieldVelocity`]: smallsize_types::FieldVelocity
+//! [`Wheel`]: smallsize_types::Wheel
+//! [`THESIS_WHEEL_ANGLES_DEG`]: smallsize_types::THESIS_WHEEL_ANGLES_DEG
+//! [`THESIS_MOTOR_SPEED_LIMIT_RPM`]: smallsize_types::THESIS_MOTOR_SPEED_LIMIT_RPM
+//! [`WHEEL_CONTACT_RADIUS_M`]: smallsize_types::WHEEL_CONTACT_RADIUS_M
+//! [`WHEEL_RADIUS_M`]: smallsize_types::WHEEL_RADIUS_M
+//! [`GEAR_RATIO`]: smallsize_types::GEAR_RATIO
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -104,12 +121,10 @@ mod saturation;
 
 pub use control::PoseController;
 pub use error::KinematicsError;
-pub use frames::{BodyVelocity, FieldVelocity, field_to_robot, robot_to_field, wrap_angle};
+pub use frames::{field_to_robot, robot_to_field};
 pub use geometry::{
-    DEFAULT_CONTACT_RADIUS_M, DEFAULT_GEAR_RATIO, DEFAULT_WHEEL_RADIUS_M,
     DUPLICATE_WHEEL_DISTANCE_M, Drivetrain, RANK_TOLERANCE, RPM_PER_RAD_PER_S, RobotGeometry,
-    THESIS_MOTOR_SPEED_LIMIT_RPM, THESIS_WHEEL_ANGLES_DEG, Wheel, rad_per_s_to_rpm,
-    rpm_to_rad_per_s,
+    rad_per_s_to_rpm, rpm_to_rad_per_s,
 };
 pub use mixing::{Odometry, WheelSpeeds};
 pub use saturation::Saturated;

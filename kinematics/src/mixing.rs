@@ -2,8 +2,9 @@
 //! slip residual).
 
 use nalgebra::SVector;
+use smallsize_types::BodyVelocity;
 
-use crate::{BodyVelocity, RobotGeometry};
+use crate::RobotGeometry;
 
 /// The speed of each wheel in three units. Index `n` is wheel `n` of the geometry; a
 /// positive speed moves the wheel's contact point along its drive direction.
@@ -84,9 +85,10 @@ impl<const N: usize> RobotGeometry<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Drivetrain, THESIS_WHEEL_ANGLES_DEG};
+    use crate::Drivetrain;
     use nalgebra::{Matrix3, Vector3, Vector4};
     use proptest::prelude::*;
+    use smallsize_types::{THESIS_WHEEL_ANGLES_DEG, WHEEL_CONTACT_RADIUS_M};
 
     /// Thesis (6.5) exactly as printed, for wheel `n` at `(x, y)`:
     /// `−v_x cos α + v_y sin α + (x sin α − y cos α) ω`.
@@ -154,7 +156,7 @@ mod tests {
         for n in 0..4 {
             assert!((fwd[n] + a[n].cos()).abs() < 1e-15);
             assert!((side[n] - a[n].sin()).abs() < 1e-15);
-            assert!((rot[n] - crate::DEFAULT_CONTACT_RADIUS_M).abs() < 1e-15);
+            assert!((rot[n] - WHEEL_CONTACT_RADIUS_M).abs() < 1e-15);
         }
     }
 
@@ -198,7 +200,7 @@ mod tests {
             let s = g.rim_speeds(&BodyVelocity::new(0.0, 0.0, omega));
             for n in 0..4 {
                 // Axles through the centre: every contact point moves at R ω.
-                prop_assert!((s[n] - crate::DEFAULT_CONTACT_RADIUS_M * omega).abs() < 1e-12);
+                prop_assert!((s[n] - WHEEL_CONTACT_RADIUS_M * omega).abs() < 1e-12);
             }
         }
 

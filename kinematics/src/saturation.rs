@@ -1,8 +1,9 @@
 //! Keeping every wheel within its speed limit (see [`Saturated`] for the maths).
 
 use nalgebra::SVector;
+use smallsize_types::BodyVelocity;
 
-use crate::{BodyVelocity, KinematicsError, RobotGeometry, WheelSpeeds};
+use crate::{KinematicsError, RobotGeometry, WheelSpeeds};
 
 /// A command after saturation, and what each saturation variant optimises.
 ///
@@ -166,9 +167,10 @@ fn check(velocity: &BodyVelocity) -> Result<(), KinematicsError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Drivetrain, Wheel};
+    use crate::Drivetrain;
     use nalgebra::Point2;
     use proptest::prelude::*;
+    use smallsize_types::Wheel;
 
     const TOL: f64 = 1e-12;
 

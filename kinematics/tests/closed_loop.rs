@@ -4,12 +4,13 @@
 
 use nalgebra::{Isometry2, Vector2};
 use smallsize_kinematics::{
-    PoseController, RobotGeometry, Saturated, field_to_robot, robot_to_field, wrap_angle,
+    PoseController, RobotGeometry, Saturated, field_to_robot, robot_to_field,
 };
+use smallsize_types::{BodyVelocity, wrap_angle};
 
 const T: f64 = 1.0 / 60.0;
 
-type Sat = fn(&RobotGeometry, &smallsize_kinematics::BodyVelocity) -> Saturated;
+type Sat = fn(&RobotGeometry, &BodyVelocity) -> Saturated;
 
 fn drive(saturate: Sat, target: Isometry2<f64>) -> (usize, f64) {
     let robot = RobotGeometry::thesis();

@@ -24,17 +24,16 @@
 //! The coast time is set by friction (`J·Δω / T_c`), the brake time by the winding
 //! (`τ·ln(ω₀/ω₁)`, `τ = R·J/k²`), so their ratio `k²·Δω / (R·T_c·ln(ω₀/ω₁))` ≈ 22 does not
 //! depend on the assumed inertia at all; the inertia only scales both times together.
-//! Measured in `tests/thesis_step.rs`: the descent to the target takes 1.947 s coasting and
-//! 86 ms braking (closed forms 1.948 s and 85 ms), settling within 2 % 2.03 s and 0.125 s.
+//! `tests/thesis_step.rs` checks the descent to the target against both closed forms
+//! (within 2 % and 3 ms), and that braking settles within 2 % at least ten times faster
+//! than coasting, for the chosen gains and for a 3 × 3 grid of gains around them; the
+//! last measured times are in the repository's `BENCHMARKS.md`.
 //!
-//! The gains come from a sweep over `Kp` 0.01…0.2 and `Kd` 0.3…3, not from the thesis:
-//! coasting settles in 1.9–2.3 s for all of them; braking settles in 80–160 ms for `Kp`
-//! 0.05…0.2 with `Kd` 0.7…1.5, the middle of which is taken. Beyond the brake phase the
-//! settling is the PD's recovery: fig. 3.3 keeps updating while the brake is on, so its
-//! accumulator sits at `pwm_min` on release and the speed undershoots (3.8 % with the
-//! chosen gains, 1.4–4.5 % over the sweep). Low `Kp`
-//! with high `Kd` (e.g. 0.01 / 1.0) instead falls into a brake–drive limit cycle and takes
-//! over a second.
+//! The gains come from a sweep over `Kp` and `Kd`, not from the thesis: the middle of the
+//! range where braking settles fastest is taken. Beyond the brake phase the settling is
+//! the PD's recovery: fig. 3.3 keeps updating while the brake is on, so its accumulator
+//! sits at `pwm_min` on release and the speed undershoots. Low `Kp` with high `Kd` (e.g.
+//! 0.01 / 1.0) instead falls into a brake–drive limit cycle and takes over a second.
 //!
 //! Settling is judged on the model's true speed: the 1 ms count itself moves in steps of
 //! 4.2 % at 1000 rpm and cannot resolve a 2 % band.

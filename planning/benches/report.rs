@@ -13,13 +13,12 @@ use std::time::Instant;
 use nalgebra::{Point2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
-use smallsize_planning::reference::{
-    DefenseShape, ROBOT_RADIUS_M, division_a_scene, shortest_path,
-};
+use smallsize_planning::reference::{DefenseShape, division_a_scene, shortest_path};
 use smallsize_planning::{
-    Algorithm, Field, GoalSide, Obstacle, Outcome, Planner, PlannerConfig, QpSmoothing,
-    WaypointCache, World, cut_corners, path_length, reroute, shortcut, smooth_qp,
+    Algorithm, Obstacle, Outcome, Planner, PlannerConfig, QpSmoothing, Rect, WaypointCache, World,
+    cut_corners, path_length, reroute, shortcut, smooth_qp,
 };
+use smallsize_types::{FieldGeometry, GoalSide, ROBOT_RADIUS_M};
 
 const SCENES_PER_SHAPE: u64 = 500;
 const FRAMES_11: u64 = 300;
@@ -278,14 +277,14 @@ fn static_benchmark() {
 
 /// Non-overlapping robot positions inside the field lines, outside the defense areas.
 fn robots(rng: &mut Pcg64Mcg, n: usize) -> Vec<Point2<f64>> {
-    let f = Field::DIVISION_A;
-    let mut areas_only = World::new(f, ROBOT_RADIUS_M).expect("valid");
+    let f = FieldGeometry::division_a();
+    let mut areas_only = World::new(&f, ROBOT_RADIUS_M).expect("valid");
     areas(&mut areas_only);
     let mut out: Vec<Point2<f64>> = Vec::with_capacity(n);
     while out.len() < n {
         let p = Point2::new(
-            rng.random_range(-0.5 * f.length..0.5 * f.length),
-            rng.random_range(-0.5 * f.width..0.5 * f.width),
+            rng.random_range(-0.5 * f.length()..0.5 * f.length()),
+            rng.random_range(-0.5 * f.width()..0.5 * f.width()),
         );
         if areas_only.is_free(p) && out.iter().all(|q| (p - q).norm() >= 2.0 * ROBOT_RADIUS_M) {
             out.push(p);
@@ -295,14 +294,14 @@ fn robots(rng: &mut Pcg64Mcg, n: usize) -> Vec<Point2<f64>> {
 }
 
 fn areas(world: &mut World) {
-    let f = world.field();
+    let f = *world.field();
     for side in [GoalSide::NegativeX, GoalSide::PositiveX] {
-        world.push(Obstacle::Rect(f.defense_rect(side, 1.8, 3.6))).expect("valid");
+        world.push(Obstacle::Rect(Rect::defense_area(&f, side, 1.8, 3.6))).expect("valid");
     }
 }
 
 fn world_without(all: &[Point2<f64>], me: usize) -> World {
-    let mut w = World::new(Field::DIVISION_A, ROBOT_RADIUS_M).expect("valid");
+    let mut w = World::new(&FieldGeometry::division_a(), ROBOT_RADIUS_M).expect("valid");
     areas(&mut w);
     for (j, p) in all.iter().enumerate() {
         if j != me {
@@ -315,7 +314,7 @@ fn world_without(all: &[Point2<f64>], me: usize) -> World {
 /// A free point inside the field lines.
 fn free_point(rng: &mut Pcg64Mcg, w: &World) -> Point2<f64> {
     let f = w.field();
-    let (hx, hy) = (0.5 * f.length, 0.5 * f.width);
+    let (hx, hy) = (0.5 * f.length(), 0.5 * f.width());
     loop {
         let p = Point2::new(rng.random_range(-hx..hx), rng.random_range(-hy..hy));
         if w.is_free(p) {
@@ -488,7 +487,8 @@ fn stability_benchmark() {
             let mut pos = start;
             let mut prev: Option<(Polyline, Polyline)> = None;
             for _ in 0..SEQUENCE_FRAMES {
-                let mut w = World::new(Field::DIVISION_A, ROBOT_RADIUS_M).expect("valid");
+                let mut w =
+                    World::new(&FieldGeometry::division_a(), ROBOT_RADIUS_M).expect("valid");
                 areas(&mut w);
                 for (c, _) in &obstacles {
                     w.push_circle(*c, ROBOT_RADIUS_M).expect("valid");
@@ -522,13 +522,13 @@ fn stability_benchmark() {
                     q = seg[1];
                 }
                 pos = q;
-                let f = Field::DIVISION_A;
+                let f = FieldGeometry::division_a();
                 for (c, vel) in obstacles.iter_mut() {
                     *c += *vel * dt;
-                    if c.x.abs() > 0.5 * f.length {
+                    if c.x.abs() > 0.5 * f.length() {
                         vel.x = -vel.x;
                     }
-                    if c.y.abs() > 0.5 * f.width {
+                    if c.y.abs() > 0.5 * f.width() {
                         vel.y = -vel.y;
                     }
                 }

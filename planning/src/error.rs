@@ -1,3 +1,4 @@
+use smallsize_types::TypesError;
 use thiserror::Error;
 
 /// What can go wrong when planning.
@@ -79,6 +80,9 @@ pub enum PlanningError {
     /// The planner name is not one of `rrt`, `goal-rrt`, `errt`.
     #[error("unknown planner `{0}` (expected rrt, goal-rrt or errt)")]
     UnknownPlanner(String),
+    /// The field a scene describes is not a valid field.
+    #[error(transparent)]
+    Field(#[from] TypesError),
     /// The scene JSON could not be parsed.
     #[error("scene JSON: {0}")]
     SceneJson(String),

@@ -4,6 +4,7 @@
 //! query touches or enters the shape.
 
 use nalgebra::{Point2, Vector2};
+use smallsize_types::{DefenseAreaShape, FieldGeometry, GoalSide};
 
 use crate::PlanningError;
 
@@ -33,6 +34,18 @@ pub struct Rect {
 }
 
 impl Rect {
+    /// The rectangular defense area of current rules in front of the goal on `side` of
+    /// `field` (field frame): `depth` into the field (1.8 m in division A) and `width` along
+    /// the goal line (3.6 m), m.
+    pub fn defense_area(field: &FieldGeometry, side: GoalSide, depth: f64, width: f64) -> Rect {
+        let x = 0.5 * field.length();
+        let (x0, x1) = match side {
+            GoalSide::NegativeX => (-x, -x + depth),
+            GoalSide::PositiveX => (x - depth, x),
+        };
+        Rect { min: Point2::new(x0, -0.5 * width), max: Point2::new(x1, 0.5 * width) }
+    }
+
     /// Whether `p` lies inside or on the rectangle.
     pub fn contains(&self, p: Point2<f64>) -> bool {
         p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
@@ -57,6 +70,22 @@ pub struct QuarterCircleArea {
 }
 
 impl QuarterCircleArea {
+    /// The quarter-circle defense area of the 2013 rules in front of the goal on `side` of
+    /// `field` (field frame), with quarter circles of `radius` centred `stretch` apart, m.
+    pub fn defense_area(
+        field: &FieldGeometry,
+        side: GoalSide,
+        radius: f64,
+        stretch: f64,
+    ) -> QuarterCircleArea {
+        let x = 0.5 * field.length();
+        let (cx, inward) = match side {
+            GoalSide::NegativeX => (-x, Vector2::new(1.0, 0.0)),
+            GoalSide::PositiveX => (x, Vector2::new(-1.0, 0.0)),
+        };
+        QuarterCircleArea { goal_center: Point2::new(cx, 0.0), inward, radius, stretch }
+    }
+
     /// The two quarter-circle centres, ends of the straight part on the goal line, m.
     pub fn centers(&self) -> (Point2<f64>, Point2<f64>) {
         let t = Vector2::new(self.inward.y, -self.inward.x) * (0.5 * self.stretch);
@@ -123,6 +152,22 @@ pub enum Obstacle {
 }
 
 impl Obstacle {
+    /// The defense area in front of the goal on `side` of `field` (field frame), in the
+    /// field's own shape and size: a [`Rect`] for the current rules, a
+    /// [`QuarterCircleArea`] for the 2013 rules.
+    pub fn defense_area(field: &FieldGeometry, side: GoalSide) -> Obstacle {
+        match field.defense_area() {
+            DefenseAreaShape::Rectangle { depth_m, width_m } => {
+                Obstacle::Rect(Rect::defense_area(field, side, depth_m, width_m))
+            }
+            DefenseAreaShape::QuarterCircles { radius_m, stretch_m } => {
+                Obstacle::QuarterCircleArea(QuarterCircleArea::defense_area(
+                    field, side, radius_m, stretch_m,
+                ))
+            }
+        }
+    }
+
     /// Checks that every value is finite and every size non-negative.
     pub(crate) fn validate(&self) -> Result<(), PlanningError> {
         let finite = |v: f64, field: &'static str| {
@@ -299,6 +344,42 @@ fn segment_rect_distance(a: Point2<f64>, b: Point2<f64>, r: &Rect) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use smallsize_types::FieldEnd;
+
+    #[test]
+    fn defense_areas_in_the_fields_own_shape() {
+        let a = FieldGeometry::division_a();
+        assert_eq!(
+            Obstacle::defense_area(&a, GoalSide::PositiveX),
+            Obstacle::Rect(Rect { min: Point2::new(4.2, -1.8), max: Point2::new(6.0, 1.8) })
+        );
+        let old = FieldGeometry::robocup_2013();
+        let Obstacle::QuarterCircleArea(q) = Obstacle::defense_area(&old, GoalSide::NegativeX)
+        else {
+            panic!("the 2013 field has quarter circles");
+        };
+        assert_eq!((q.goal_center, q.radius, q.stretch), (Point2::new(-3.025, 0.0), 0.8, 0.35));
+    }
+
+    proptest! {
+        /// With our goal at −x the team frame is the field frame, so the obstacles agree with
+        /// the field's own distance to its defense areas.
+        #[test]
+        fn defense_area_obstacles_match_the_field(
+            which in 0usize..3, x in -7.0f64..7.0, y in -5.0f64..5.0
+        ) {
+            let f = [
+                FieldGeometry::robocup_2013(),
+                FieldGeometry::division_a(),
+                FieldGeometry::division_b(),
+            ][which];
+            let p = Point2::new(x, y);
+            for (side, end) in [(GoalSide::NegativeX, FieldEnd::Ours), (GoalSide::PositiveX, FieldEnd::Theirs)] {
+                let d = Obstacle::defense_area(&f, side).distance_to_point(p);
+                prop_assert!((d - f.defense_area_distance(p, end)).abs() < 1e-9, "{side:?} {p}");
+            }
+        }
+    }
 
     /// Brute-force reference: minimum of the point distance over a fine sampling of the segment.
     fn sampled_segment_distance(o: &Obstacle, a: Point2<f64>, b: Point2<f64>) -> f64 {

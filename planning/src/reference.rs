@@ -20,8 +20,10 @@ use nalgebra::{Point2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-use crate::geometry::{Obstacle, QuarterCircleArea};
-use crate::world::{Field, GoalSide, World};
+use smallsize_types::{FieldGeometry, GoalSide, ROBOT_RADIUS_M};
+
+use crate::geometry::{Obstacle, QuarterCircleArea, Rect};
+use crate::world::World;
 
 /// Lower and upper bounds on the true shortest path length, m.
 #[derive(Debug, Clone, PartialEq)]
@@ -325,21 +327,19 @@ pub enum DefenseShape {
     QuarterCircle,
 }
 
-/// Division-A radius of a robot, m (0.18 m diameter limit).
-pub const ROBOT_RADIUS_M: f64 = 0.09;
-
 /// A seeded benchmark scene: the 12 × 9 m field with both defense areas of `shape` and 21
-/// robots (all others of both teams) at uniformly random, non-overlapping positions, and a
-/// free start and goal drawn uniformly inside the field lines.
+/// robots (all others of both teams, radius [`ROBOT_RADIUS_M`]) at uniformly random,
+/// non-overlapping positions, and a free start and goal drawn uniformly inside the field
+/// lines.
 pub fn division_a_scene(seed: u64, shape: DefenseShape) -> (World, Point2<f64>, Point2<f64>) {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
-    let field = Field::DIVISION_A;
-    let mut world = World::new(field, ROBOT_RADIUS_M).expect("constant field is valid");
+    let field = FieldGeometry::division_a();
+    let mut world = World::new(&field, ROBOT_RADIUS_M).expect("constant field is valid");
     for side in [GoalSide::NegativeX, GoalSide::PositiveX] {
         let o = match shape {
-            DefenseShape::Rectangle => Obstacle::Rect(field.defense_rect(side, 1.8, 3.6)),
+            DefenseShape::Rectangle => Obstacle::Rect(Rect::defense_area(&field, side, 1.8, 3.6)),
             DefenseShape::QuarterCircle => {
-                Obstacle::QuarterCircleArea(field.defense_quarter_circle(side, 1.2, 0.6))
+                Obstacle::QuarterCircleArea(QuarterCircleArea::defense_area(&field, side, 1.2, 0.6))
             }
         };
         world.push(o).expect("constant area is valid");
@@ -347,8 +347,8 @@ pub fn division_a_scene(seed: u64, shape: DefenseShape) -> (World, Point2<f64>, 
     let mut robots: Vec<Point2<f64>> = Vec::with_capacity(21);
     while robots.len() < 21 {
         let p = Point2::new(
-            rng.random_range(-0.5 * field.length..0.5 * field.length),
-            rng.random_range(-0.5 * field.width..0.5 * field.width),
+            rng.random_range(-0.5 * field.length()..0.5 * field.length()),
+            rng.random_range(-0.5 * field.width()..0.5 * field.width()),
         );
         if robots.iter().all(|q| (p - q).norm() >= 2.0 * ROBOT_RADIUS_M) {
             robots.push(p);
@@ -359,7 +359,7 @@ pub fn division_a_scene(seed: u64, shape: DefenseShape) -> (World, Point2<f64>, 
     }
     // Destinations inside the field lines, as strategy produces them; the drivable margin
     // beyond the lines remains usable by the path.
-    let (hx, hy) = (0.5 * field.length, 0.5 * field.width);
+    let (hx, hy) = (0.5 * field.length(), 0.5 * field.width());
     let draw = |rng: &mut Pcg64Mcg| loop {
         let p = Point2::new(rng.random_range(-hx..hx), rng.random_range(-hy..hy));
         if world.is_free(p) {
@@ -378,7 +378,7 @@ mod tests {
 
     #[test]
     fn oracle_brackets_the_closed_form_around_one_disc() {
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         w.push(Obstacle::Circle(Circle { center: Point2::origin(), radius: 0.5 })).unwrap();
         let (s, g) = (Point2::new(-3.0, 0.0), Point2::new(3.0, 0.0));
         let sp = shortest_path(&w, s, g, 64).unwrap();
@@ -393,12 +393,12 @@ mod tests {
 
     #[test]
     fn oracle_finds_the_straight_line_when_free_and_none_when_walled_off() {
-        let w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         let (s, g) = (Point2::new(-3.0, 1.0), Point2::new(2.0, -1.0));
         let sp = shortest_path(&w, s, g, 32).unwrap();
         assert!((sp.lower - (g - s).norm()).abs() < 1e-12);
         // A wall of overlapping discs across the whole width separates the halves.
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         for k in 0..=24 {
             w.push_circle(Point2::new(0.0, -4.8 + 0.4 * f64::from(k)), 0.2).unwrap();
         }

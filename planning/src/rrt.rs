@@ -58,9 +58,9 @@ pub struct PlannerConfig {
     /// Seed of the planner's `Pcg64Mcg` generator.
     pub seed: u64,
     /// Extension step, m, > 0 (default 0.8 for [`Algorithm::Rrt`], 0.4 for the goal-biased
-    /// planners). Basic RRT's uniform targets need ≈ 4× fewer nodes with twice the step (its
-    /// p99 on the benchmark scenes falls from ≈ 350 µs to ≈ 80 µs, same success, the same
-    /// length after smoothing; see the crate docs); the thesis leaves Δt to the user.
+    /// planners). Basic RRT's uniform targets need far fewer nodes with twice the step, at
+    /// the same success and the same length after smoothing (see the crate docs); the
+    /// thesis leaves Δt to the user.
     pub step: f64,
     /// A node this close to the goal with a free segment to it completes the path, m, > 0
     /// (default: the step).
@@ -471,8 +471,9 @@ impl NearestGrid {
 ///
 /// ```
 /// use nalgebra::Point2;
-/// use smallsize_planning::{Algorithm, Field, Planner, PlannerConfig, WaypointCache, World};
-/// let mut world = World::new(Field::DIVISION_A, 0.09)?;
+/// use smallsize_planning::{Algorithm, Planner, PlannerConfig, WaypointCache, World};
+/// use smallsize_types::FieldGeometry;
+/// let mut world = World::new(&FieldGeometry::division_a(), 0.09)?;
 /// world.push_circle(Point2::new(0.0, 0.0), 0.5)?;
 /// let mut planner = Planner::new(PlannerConfig::new(Algorithm::Errt))?;
 /// let mut cache = WaypointCache::default();

@@ -13,6 +13,8 @@
 //! ```
 //!
 //! `seed` (default 1), `obstacles` (default none) and `margin` (default 0.3) may be left out.
+//! The world is built on a [`FieldGeometry`] of the scene's size ([`FieldJson::geometry`])
+//! with the scene's margin; only length, width and margin bound the robot.
 //! The result is `{"path": [[x, y], …], "length": m, "nodes": n, "micros": t, "status": s}`
 //! where `path` is the smoothed path, `nodes` the tree size and `status` one of `direct`,
 //! `reached`, `partial`.
@@ -21,12 +23,13 @@ use std::fmt::Write as _;
 
 use nalgebra::{Point2, Vector2};
 use serde::{Deserialize, Serialize};
+use smallsize_types::{DefenseAreaShape, FieldFacts, FieldGeometry};
 
 use crate::PlanningError;
 use crate::geometry::{Circle, Obstacle, QuarterCircleArea, Rect};
 use crate::rrt::{Algorithm, Outcome, Plan, Planner, PlannerConfig, WaypointCache};
 use crate::smooth::{QpSmoothing, cut_corners, path_length, reroute, shortcut, smooth_qp};
-use crate::world::{Field, World};
+use crate::world::World;
 
 /// Field section of the scene JSON, m.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -42,6 +45,57 @@ pub struct FieldJson {
 
 fn default_margin() -> f64 {
     0.3
+}
+
+impl FieldJson {
+    /// The field of this size. The scene gives only the outer size (its defense areas, if
+    /// any, are obstacles of their own), so the other facts are a division's: division A's
+    /// or B's own facts when the size is theirs, otherwise division B's scaled to the size.
+    /// The boundary width is the scene's margin clamped to `[0, 100]` m (the world takes the
+    /// margin itself separately, see [`Scene::world`]).
+    ///
+    /// # Errors
+    /// [`PlanningError::NonFinite`] for a NaN/∞ size, [`PlanningError::Negative`] for a size
+    /// ≤ 0, [`PlanningError::Field`] for a size the field refuses (over 100 m).
+    pub fn geometry(&self) -> Result<FieldGeometry, PlanningError> {
+        for (v, name) in [(self.length, "field.length"), (self.width, "field.width")] {
+            if !v.is_finite() {
+                return Err(PlanningError::NonFinite { field: name });
+            }
+        }
+        for (v, name) in [(self.length, "field.length"), (self.width, "field.width")] {
+            if v <= 0.0 {
+                return Err(PlanningError::Negative { field: name, value: v });
+            }
+        }
+        let boundary = if self.margin.is_finite() { self.margin.clamp(0.0, 100.0) } else { 0.0 };
+        let preset = [FieldGeometry::division_a(), FieldGeometry::division_b()]
+            .into_iter()
+            .find(|f| f.length() == self.length && f.width() == self.width);
+        let facts = match preset {
+            Some(f) => FieldFacts { boundary_width_m: boundary, ..*f.facts() },
+            None => {
+                let b = *FieldGeometry::division_b().facts();
+                let (sl, sw) = (self.length / b.length_m, self.width / b.width_m);
+                let defense_area = match b.defense_area {
+                    DefenseAreaShape::Rectangle { depth_m, width_m } => {
+                        DefenseAreaShape::Rectangle { depth_m: depth_m * sl, width_m: width_m * sw }
+                    }
+                    other => other,
+                };
+                FieldFacts {
+                    length_m: self.length,
+                    width_m: self.width,
+                    goal_width_m: b.goal_width_m * sw,
+                    goal_depth_m: b.goal_depth_m,
+                    boundary_width_m: boundary,
+                    center_circle_radius_m: b.center_circle_radius_m * sl,
+                    defense_area,
+                }
+            }
+        };
+        Ok(FieldGeometry::new(facts)?)
+    }
 }
 
 fn default_seed() -> u64 {
@@ -107,11 +161,8 @@ pub fn parse_scene(json: &str) -> Result<Scene, PlanningError> {
 impl Scene {
     /// The world this scene describes; fails on invalid values.
     pub fn world(&self) -> Result<World, PlanningError> {
-        let f = self.field;
-        let mut w = World::new(
-            Field { length: f.length, width: f.width, margin: f.margin },
-            self.robot_radius,
-        )?;
+        let mut w =
+            World::with_margin(&self.field.geometry()?, self.field.margin, self.robot_radius)?;
         for o in &self.obstacles {
             w.push(match *o {
                 ObstacleJson::Circle { center, radius } => {
@@ -208,8 +259,9 @@ impl SceneRun {
     /// (thin) and final path (thick), like thesis figs. 4.5–4.16.
     pub fn to_svg(&self) -> String {
         const S: f64 = 50.0; // px per metre
-        let f = self.world.field();
-        let (hx, hy) = (0.5 * f.length + f.margin.max(0.0), 0.5 * f.width + f.margin.max(0.0));
+        let (length, width) = (self.world.field().length(), self.world.field().width());
+        let margin = self.world.margin().max(0.0);
+        let (hx, hy) = (0.5 * length + margin, 0.5 * width + margin);
         let px = |p: Point2<f64>| ((p.x + hx) * S, (hy - p.y) * S);
         let mut s = String::new();
         let _ = write!(
@@ -221,18 +273,18 @@ impl SceneRun {
             2.0 * hy * S
         );
         let _ = write!(s, r##"<rect width="100%" height="100%" fill="#2e7d32"/>"##);
-        let (x0, y0) = px(Point2::new(-0.5 * f.length, 0.5 * f.width));
+        let (x0, y0) = px(Point2::new(-0.5 * length, 0.5 * width));
         let _ = write!(
             s,
             r#"<rect x="{x0:.1}" y="{y0:.1}" width="{:.1}" height="{:.1}" fill="none" stroke="white" stroke-width="2"/>"#,
-            f.length * S,
-            f.width * S
+            length * S,
+            width * S
         );
         let (mx, my) = px(Point2::new(0.0, 0.0));
         let _ = write!(
             s,
             r#"<line x1="{mx:.1}" y1="{y0:.1}" x2="{mx:.1}" y2="{:.1}" stroke="white" stroke-width="2"/><circle cx="{mx:.1}" cy="{my:.1}" r="{:.1}" fill="none" stroke="white" stroke-width="2"/>"#,
-            y0 + f.width * S,
+            y0 + width * S,
             0.5 * S
         );
         let r = self.world.robot_radius();
@@ -370,6 +422,26 @@ mod tests {
         assert!(parse_scene(&s).unwrap().world().is_err());
         let scene = parse_scene(SCENE).unwrap();
         assert!(run_scene(&Scene { robot_radius: f64::NAN, ..scene }, Algorithm::Errt).is_err());
+    }
+
+    #[test]
+    fn any_field_size_bounds_the_world_by_its_size_and_margin() {
+        for (json, hx, hy) in [
+            (r#"{"length": 12.0, "width": 9.0}"#, 6.21, 4.71),
+            (r#"{"length": 9.0, "width": 6.0, "margin": 0.0}"#, 4.41, 2.91),
+            (r#"{"length": 3.0, "width": 2.0, "margin": -0.1}"#, 1.31, 0.81),
+            (r#"{"length": 6.05, "width": 4.05, "margin": 0.25}"#, 3.185, 2.185),
+        ] {
+            let s = SCENE.replace(r#"{"length": 12.0, "width": 9.0, "margin": 0.3}"#, json);
+            let w = parse_scene(&s).unwrap().world().unwrap();
+            let b = w.bounds();
+            assert!((b.max.x - hx).abs() < 1e-12 && (b.max.y - hy).abs() < 1e-12, "{json}");
+        }
+        let s = SCENE.replace("\"length\": 12.0", "\"length\": -1.0");
+        assert!(matches!(
+            parse_scene(&s).unwrap().world(),
+            Err(PlanningError::Negative { field: "field.length", .. })
+        ));
     }
 
     #[test]

@@ -577,11 +577,11 @@ fn seg_dist(p: Point2<f64>, a: Point2<f64>, b: Point2<f64>) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::Field;
+    use smallsize_types::FieldGeometry;
 
     #[test]
     fn qp_pulls_a_detour_tight_around_a_disc() {
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         w.push_circle(Point2::new(0.0, 0.0), 0.5).unwrap();
         // A loose detour above the disc.
         let path = [Point2::new(-3.0, 0.0), Point2::new(0.0, 1.5), Point2::new(3.0, 0.0)];
@@ -605,7 +605,7 @@ mod tests {
 
     #[test]
     fn shortcut_keeps_endpoints_and_never_lengthens() {
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         w.push_circle(Point2::new(0.0, 0.0), 0.5).unwrap();
         let path: Vec<_> = (0..=20)
             .map(|i| {
@@ -623,7 +623,7 @@ mod tests {
 
     #[test]
     fn corner_cutting_approaches_the_closed_form_and_stays_free() {
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         w.push_circle(Point2::new(0.0, 0.0), 0.5).unwrap();
         let path = [Point2::new(-3.0, 0.0), Point2::new(0.0, 1.5), Point2::new(3.0, 0.0)];
         let cut = cut_corners(&w, &path, 4);
@@ -640,7 +640,7 @@ mod tests {
     fn reroute_switches_to_the_short_side_of_a_wall() {
         // A wall of touching discs along x = 0 from y = −1 to y = 3; the input path goes
         // round its far (top) end, the shortest path round the near (bottom) end.
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         for k in 0..=20 {
             w.push_circle(Point2::new(0.0, -1.0 + 0.2 * f64::from(k)), 0.1).unwrap();
         }
@@ -665,7 +665,7 @@ mod tests {
 
     #[test]
     fn invalid_input_is_typed() {
-        let w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         assert!(matches!(
             smooth_qp(&w, &[Point2::origin()], &QpSmoothing::default()),
             Err(PlanningError::ShortPath(1))

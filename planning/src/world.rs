@@ -1,72 +1,26 @@
 //! The world model: field bounds, obstacles, robot-radius inflation and collision tests.
 
 use nalgebra::{Point2, Vector2};
+use smallsize_types::FieldGeometry;
 
 use crate::PlanningError;
-use crate::geometry::{Circle, Obstacle, QuarterCircleArea, Rect};
-
-/// The playing field, m. Origin at the centre, x along the length towards the goal at `+x`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Field {
-    /// Length between the goal lines, m (12 in division A, 9 in division B).
-    pub length: f64,
-    /// Width between the touch lines, m (9 in division A, 6 in division B).
-    pub width: f64,
-    /// Drivable boundary beyond the field lines, m (0.3 in current rules); negative keeps the
-    /// robots that far inside the lines.
-    pub margin: f64,
-}
-
-impl Field {
-    /// Division A: 12 × 9 m, 0.3 m boundary.
-    pub const DIVISION_A: Field = Field { length: 12.0, width: 9.0, margin: 0.3 };
-    /// Division B: 9 × 6 m, 0.3 m boundary.
-    pub const DIVISION_B: Field = Field { length: 9.0, width: 6.0, margin: 0.3 };
-
-    /// The rectangular defense area of current rules in front of the goal on `side`:
-    /// `depth` into the field (1.8 m in division A) and `width` along the goal line (3.6 m).
-    pub fn defense_rect(&self, side: GoalSide, depth: f64, width: f64) -> Rect {
-        let x = 0.5 * self.length;
-        let (x0, x1) = match side {
-            GoalSide::NegativeX => (-x, -x + depth),
-            GoalSide::PositiveX => (x - depth, x),
-        };
-        Rect { min: Point2::new(x0, -0.5 * width), max: Point2::new(x1, 0.5 * width) }
-    }
-
-    /// The quarter-circle defense area of the 2013 rules in front of the goal on `side`.
-    pub fn defense_quarter_circle(
-        &self,
-        side: GoalSide,
-        radius: f64,
-        stretch: f64,
-    ) -> QuarterCircleArea {
-        let x = 0.5 * self.length;
-        let (cx, inward) = match side {
-            GoalSide::NegativeX => (-x, Vector2::new(1.0, 0.0)),
-            GoalSide::PositiveX => (x, Vector2::new(-1.0, 0.0)),
-        };
-        QuarterCircleArea { goal_center: Point2::new(cx, 0.0), inward, radius, stretch }
-    }
-}
-
-/// Which goal a defense area belongs to.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum GoalSide {
-    /// The goal on the goal line at `x = −length/2`.
-    NegativeX,
-    /// The goal on the goal line at `x = +length/2`.
-    PositiveX,
-}
+use crate::geometry::{Circle, Obstacle, Rect};
 
 /// Field, obstacles and robot radius; answers collision queries for the robot *centre*.
 ///
 /// Every obstacle is inflated by the robot radius (the configuration-space obstacle), and the
 /// centre must stay inside the field grown by its margin and shrunk by the robot radius.
 /// Touching an inflated obstacle counts as free; entering it does not.
+///
+/// The field is the shared [`FieldGeometry`] (field frame here: the world does not turn it
+/// into a team frame); only its length and width bound the robot. The *margin* is the
+/// drivable strip beyond the field lines, m: by default the field's
+/// [`boundary_width`](FieldGeometry::boundary_width) (0.3 m in both divisions), any other
+/// with [`World::with_margin`] (negative keeps the robots that far inside the lines).
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
-    field: Field,
+    field: FieldGeometry,
+    margin: f64,
     robot_radius: f64,
     min: Point2<f64>,
     max: Point2<f64>,
@@ -77,14 +31,22 @@ pub struct World {
 }
 
 impl World {
-    /// An empty world; fails when a value is not finite or no room is left for the centre.
-    pub fn new(field: Field, robot_radius: f64) -> Result<Self, PlanningError> {
-        for (v, name) in [
-            (field.length, "field.length"),
-            (field.width, "field.width"),
-            (field.margin, "field.margin"),
-            (robot_radius, "robot_radius"),
-        ] {
+    /// An empty world on `field` whose robots may use the whole boundary strip (margin =
+    /// [`FieldGeometry::boundary_width`]); fails when the radius is not finite or no room is
+    /// left for the centre.
+    pub fn new(field: &FieldGeometry, robot_radius: f64) -> Result<Self, PlanningError> {
+        Self::with_margin(field, field.boundary_width(), robot_radius)
+    }
+
+    /// An empty world on `field` with the drivable `margin` beyond the field lines, m
+    /// (negative keeps the robots that far inside the lines); fails when a value is not
+    /// finite or no room is left for the centre.
+    pub fn with_margin(
+        field: &FieldGeometry,
+        margin: f64,
+        robot_radius: f64,
+    ) -> Result<Self, PlanningError> {
+        for (v, name) in [(margin, "field.margin"), (robot_radius, "robot_radius")] {
             if !v.is_finite() {
                 return Err(PlanningError::NonFinite { field: name });
             }
@@ -92,18 +54,15 @@ impl World {
         if robot_radius < 0.0 {
             return Err(PlanningError::Negative { field: "robot_radius", value: robot_radius });
         }
-        let hx = 0.5 * field.length + field.margin - robot_radius;
-        let hy = 0.5 * field.width + field.margin - robot_radius;
-        if hx <= 0.0 || hy <= 0.0 || field.length <= 0.0 || field.width <= 0.0 {
-            return Err(PlanningError::NoRoom {
-                length: field.length,
-                width: field.width,
-                margin: field.margin,
-                robot_radius,
-            });
+        let (length, width) = (field.length(), field.width());
+        let hx = 0.5 * length + margin - robot_radius;
+        let hy = 0.5 * width + margin - robot_radius;
+        if hx <= 0.0 || hy <= 0.0 {
+            return Err(PlanningError::NoRoom { length, width, margin, robot_radius });
         }
         Ok(World {
-            field,
+            field: *field,
+            margin,
             robot_radius,
             min: Point2::new(-hx, -hy),
             max: Point2::new(hx, hy),
@@ -147,8 +106,13 @@ impl World {
     }
 
     /// The field.
-    pub fn field(&self) -> Field {
-        self.field
+    pub fn field(&self) -> &FieldGeometry {
+        &self.field
+    }
+
+    /// The drivable margin beyond the field lines, m.
+    pub fn margin(&self) -> f64 {
+        self.margin
     }
 
     /// Robot radius used for inflation, m.
@@ -255,10 +219,12 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::QuarterCircleArea;
     use proptest::prelude::*;
+    use smallsize_types::{FieldFacts, GoalSide};
 
     fn world_with(obstacles: &[Obstacle]) -> World {
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         for o in obstacles {
             w.push(*o).unwrap();
         }
@@ -267,7 +233,7 @@ mod tests {
 
     #[test]
     fn bounds_are_field_plus_margin_minus_radius() {
-        let w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        let w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         let b = w.bounds();
         assert!((b.max.x - 6.21).abs() < 1e-12 && (b.max.y - 4.71).abs() < 1e-12);
         assert!(w.is_free(Point2::new(6.2, 4.7)));
@@ -276,9 +242,9 @@ mod tests {
 
     #[test]
     fn both_defense_area_shapes_block_their_inflated_region() {
-        let f = Field::DIVISION_A;
-        let rect = f.defense_rect(GoalSide::PositiveX, 1.8, 3.6);
-        let quarter = f.defense_quarter_circle(GoalSide::NegativeX, 1.0, 0.5);
+        let f = FieldGeometry::division_a();
+        let rect = Rect::defense_area(&f, GoalSide::PositiveX, 1.8, 3.6);
+        let quarter = QuarterCircleArea::defense_area(&f, GoalSide::NegativeX, 1.0, 0.5);
         let w = world_with(&[Obstacle::Rect(rect), Obstacle::QuarterCircleArea(quarter)]);
         // Rectangle 4.2..6 × −1.8..1.8, inflated by 0.09.
         assert!(!w.is_free(Point2::new(4.12, 0.0)));
@@ -298,9 +264,12 @@ mod tests {
 
     #[test]
     fn invalid_input_is_an_error_not_a_panic() {
-        assert!(World::new(Field { length: f64::NAN, ..Field::DIVISION_A }, 0.09).is_err());
-        assert!(World::new(Field::DIVISION_A, 10.0).is_err());
-        let mut w = World::new(Field::DIVISION_A, 0.09).unwrap();
+        // A NaN field length cannot reach the world: the field refuses it.
+        let facts = FieldFacts { length_m: f64::NAN, ..*FieldGeometry::division_a().facts() };
+        assert!(FieldGeometry::new(facts).is_err());
+        assert!(World::with_margin(&FieldGeometry::division_a(), f64::NAN, 0.09).is_err());
+        assert!(World::new(&FieldGeometry::division_a(), 10.0).is_err());
+        let mut w = World::new(&FieldGeometry::division_a(), 0.09).unwrap();
         assert!(w.push_circle(Point2::new(0.0, f64::INFINITY), 0.1).is_err());
         assert!(w.push_circle(Point2::new(0.0, 0.0), -0.1).is_err());
     }

@@ -1,6 +1,7 @@
 //! The SI view of one vision frame, shared by the simulator and the binary.
 
 use nalgebra::Point2;
+use smallsize_types::Team;
 
 /// Millimetres on the wire per metre inside the family.
 const MM_PER_M: f64 = 1000.0;
@@ -15,15 +16,6 @@ pub fn mm_to_m(mm: f64) -> f64 {
 #[inline]
 pub fn m_to_mm(m: f64) -> f64 {
     m * MM_PER_M
-}
-
-/// The two teams of a match.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Team {
-    /// The blue team.
-    Blue,
-    /// The yellow team.
-    Yellow,
 }
 
 /// One robot as a camera saw it.

@@ -1,6 +1,9 @@
 //! Field geometry in metres from the SSL-Vision geometry packet, and back.
 
 use nalgebra::Point2;
+use smallsize_types::{
+    BALL_RADIUS_M, BallModel, DefenseAreaShape, FieldFacts, FieldGeometry, ROBOT_RADIUS_M,
+};
 
 use crate::error::ProtocolError;
 use crate::frame::{m_to_mm, mm_to_m};
@@ -44,17 +47,6 @@ pub struct FieldArc {
     pub shape: Option<SslFieldShapeType>,
 }
 
-/// The two-phase (sliding, then rolling) straight-kick ball model.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BallModel {
-    /// Acceleration while sliding, m/s² (negative).
-    pub acc_slide: f64,
-    /// Acceleration while rolling, m/s² (negative).
-    pub acc_roll: f64,
-    /// Fraction of the kick speed at which rolling starts, 0…1.
-    pub k_switch: f64,
-}
-
 /// The fixed-loss chip-kick model (dimensionless damping factors per hop).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChipModel {
@@ -66,13 +58,15 @@ pub struct ChipModel {
     pub damping_z: f64,
 }
 
-/// The field as the geometry packet describes it, in metres.
+/// The field as the vision geometry packet describes it, in metres: every size the wire
+/// carries, the markings and the ball models. [`VisionGeometry::field_facts`] gives the
+/// facts a validated [`FieldGeometry`] is built from.
 ///
 /// The field frame has its origin at the centre spot, `x` towards the goal lines. The
 /// defense area is the rectangle of `defense_area_depth × defense_area_width` in front
 /// of each goal (the wire calls it the penalty area), measured between line centres.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FieldGeometry {
+pub struct VisionGeometry {
     /// Distance between the goal lines, m (> 0).
     pub field_length: f64,
     /// Distance between the touch lines, m (> 0).
@@ -105,35 +99,33 @@ pub struct FieldGeometry {
     pub lines: Vec<FieldLine>,
     /// Circular field markings.
     pub arcs: Vec<FieldArc>,
-    /// Straight-kick ball model, if sent.
+    /// Straight-kick (two-phase) ball model, if sent. The wire's negative accelerations
+    /// `acc_slide`, `acc_roll` are its decelerations, `k_switch` its switch ratio.
     pub ball_model: Option<BallModel>,
     /// Chip-kick ball model, if sent.
     pub chip_model: Option<ChipModel>,
 }
 
-impl FieldGeometry {
-    fn preset(
-        length: f64,
-        width: f64,
-        goal_width: f64,
-        defense_depth: f64,
-        defense_width: f64,
-    ) -> Self {
+impl VisionGeometry {
+    /// What a simulator sends for `field`: its sizes, 10 mm lines, a 155 mm goal height,
+    /// the rules' ball and robot radii, no markings and no ball models. A 2013 defense
+    /// area of quarter circles is sent as its bounding rectangle.
+    pub fn from_field(field: &FieldGeometry) -> Self {
         Self {
-            field_length: length,
-            field_width: width,
-            goal_width,
-            goal_depth: 0.18,
-            boundary_width: 0.3,
+            field_length: field.length(),
+            field_width: field.width(),
+            goal_width: field.goal_width(),
+            goal_depth: field.goal_depth(),
+            boundary_width: field.boundary_width(),
             boundary_width_goal_line: None,
-            defense_area_depth: Some(defense_depth),
-            defense_area_width: Some(defense_width),
-            center_circle_radius: Some(0.5),
+            defense_area_depth: Some(field.defense_depth()),
+            defense_area_width: Some(2.0 * field.defense_half_width()),
+            center_circle_radius: Some(field.center_circle_radius()),
             line_thickness: Some(0.01),
             goal_center_to_penalty_mark: None,
             goal_height: Some(0.155),
-            ball_radius: Some(0.0215),
-            max_robot_radius: Some(0.09),
+            ball_radius: Some(BALL_RADIUS_M),
+            max_robot_radius: Some(ROBOT_RADIUS_M),
             lines: Vec::new(),
             arcs: Vec::new(),
             ball_model: None,
@@ -141,14 +133,34 @@ impl FieldGeometry {
         }
     }
 
-    /// Division A of the current rules: 12 × 9 m, goal 1.8 m, defense area 3.6 × 1.8 m.
+    /// Division A of the current rules ([`FieldGeometry::division_a`]): 12 × 9 m, goal
+    /// 1.8 m, defense area 3.6 × 1.8 m.
     pub fn division_a() -> Self {
-        Self::preset(12.0, 9.0, 1.8, 1.8, 3.6)
+        Self::from_field(&FieldGeometry::division_a())
     }
 
-    /// Division B of the current rules: 9 × 6 m, goal 1.0 m, defense area 2 × 1 m.
+    /// Division B of the current rules ([`FieldGeometry::division_b`]): 9 × 6 m, goal
+    /// 1.0 m, defense area 2 × 1 m.
     pub fn division_b() -> Self {
-        Self::preset(9.0, 6.0, 1.0, 1.0, 2.0)
+        Self::from_field(&FieldGeometry::division_b())
+    }
+
+    /// The plain facts for [`FieldGeometry::new`] (which validates them): the sizes and a
+    /// rectangular defense area. `None` when the packet lacks the defense area or the
+    /// centre circle.
+    pub fn field_facts(&self) -> Option<FieldFacts> {
+        Some(FieldFacts {
+            length_m: self.field_length,
+            width_m: self.field_width,
+            goal_width_m: self.goal_width,
+            goal_depth_m: self.goal_depth,
+            boundary_width_m: self.boundary_width,
+            center_circle_radius_m: self.center_circle_radius?,
+            defense_area: DefenseAreaShape::Rectangle {
+                depth_m: self.defense_area_depth?,
+                width_m: self.defense_area_width?,
+            },
+        })
     }
 
     /// Half the field length, m: the `x` of the opponent goal line when own goal is at `−x`.
@@ -199,12 +211,41 @@ fn finite_f64(v: f64, field: &'static str) -> Result<f64, ProtocolError> {
     if v.is_finite() { Ok(v) } else { Err(ProtocolError::NonFinite { field }) }
 }
 
-/// Converts the geometry packet (mm) to a [`FieldGeometry`] (m).
+/// The wire's straight-kick model (accelerations, negative) as a [`BallModel`]
+/// (decelerations, positive).
+///
+/// Errors on a non-finite value ([`ProtocolError::NonFinite`]), and on an acceleration
+/// that is not negative or a `k_switch` outside `(0, 1]` ([`ProtocolError::InvalidGeometry`]):
+/// such a ball would never stop or never roll.
+fn ball_model_from_wire(m: &SslBallModelStraightTwoPhase) -> Result<BallModel, ProtocolError> {
+    const SLIDE: &str = "SSL_BallModelStraightTwoPhase.acc_slide";
+    const ROLL: &str = "SSL_BallModelStraightTwoPhase.acc_roll";
+    const SWITCH: &str = "SSL_BallModelStraightTwoPhase.k_switch";
+    let acc_slide = finite_f64(m.acc_slide, SLIDE)?;
+    let acc_roll = finite_f64(m.acc_roll, ROLL)?;
+    let k_switch = finite_f64(m.k_switch, SWITCH)?;
+    for (field, value) in [(SLIDE, acc_slide), (ROLL, acc_roll)] {
+        if value >= 0.0 {
+            return Err(ProtocolError::InvalidGeometry { field, value });
+        }
+    }
+    if !(k_switch > 0.0 && k_switch <= 1.0) {
+        return Err(ProtocolError::InvalidGeometry { field: SWITCH, value: k_switch });
+    }
+    Ok(BallModel {
+        sliding_deceleration: -acc_slide,
+        rolling_deceleration: -acc_roll,
+        switch_ratio: k_switch,
+    })
+}
+
+/// Converts the geometry packet (mm) to a [`VisionGeometry`] (m).
 ///
 /// Errors if the field length or width is not positive, a goal or boundary size is
-/// negative, or a marking holds a non-finite value. Camera calibrations stay on the wire
-/// type (`SSL_GeometryData.calib`).
-pub fn field_geometry_from_wire(data: &SslGeometryData) -> Result<FieldGeometry, ProtocolError> {
+/// negative, a marking holds a non-finite value, or the straight-kick ball model is not
+/// a ball that slows down (accelerations `< 0`, `0 < k_switch ≤ 1`). Camera calibrations
+/// stay on the wire type (`SSL_GeometryData.calib`).
+pub fn field_geometry_from_wire(data: &SslGeometryData) -> Result<VisionGeometry, ProtocolError> {
     let f = &data.field;
     let optional =
         |v: Option<i32>, field: &'static str| v.map(|v| non_negative_mm(v, field)).transpose();
@@ -233,16 +274,8 @@ pub fn field_geometry_from_wire(data: &SslGeometryData) -> Result<FieldGeometry,
         });
     }
     let models = data.models.as_ref();
-    let ball_model = models
-        .and_then(|m| m.straight_two_phase.as_ref())
-        .map(|m| -> Result<BallModel, ProtocolError> {
-            Ok(BallModel {
-                acc_slide: finite_f64(m.acc_slide, "SSL_BallModelStraightTwoPhase.acc_slide")?,
-                acc_roll: finite_f64(m.acc_roll, "SSL_BallModelStraightTwoPhase.acc_roll")?,
-                k_switch: finite_f64(m.k_switch, "SSL_BallModelStraightTwoPhase.k_switch")?,
-            })
-        })
-        .transpose()?;
+    let ball_model =
+        models.and_then(|m| m.straight_two_phase.as_ref()).map(ball_model_from_wire).transpose()?;
     let chip_model = models
         .and_then(|m| m.chip_fixed_loss.as_ref())
         .map(|m| -> Result<ChipModel, ProtocolError> {
@@ -259,7 +292,7 @@ pub fn field_geometry_from_wire(data: &SslGeometryData) -> Result<FieldGeometry,
             })
         })
         .transpose()?;
-    Ok(FieldGeometry {
+    Ok(VisionGeometry {
         field_length: positive_mm(f.field_length, "field_length")?,
         field_width: positive_mm(f.field_width, "field_width")?,
         goal_width: non_negative_mm(f.goal_width, "goal_width")?,
@@ -307,9 +340,10 @@ fn vec_mm(p: &Point2<f64>, field: &'static str) -> Result<Vector2f, ProtocolErro
     Ok(Vector2f { x: f32_mm(p.x, field)?, y: f32_mm(p.y, field)? })
 }
 
-/// Converts a [`FieldGeometry`] (m) to the geometry packet (mm), as a simulator sends it.
-/// Integer fields are rounded to the nearest millimetre; no camera calibration is added.
-pub fn field_geometry_to_wire(geometry: &FieldGeometry) -> Result<SslGeometryData, ProtocolError> {
+/// Converts a [`VisionGeometry`] (m) to the geometry packet (mm), as a simulator sends it.
+/// Integer fields are rounded to the nearest millimetre; no camera calibration is added;
+/// the ball model's decelerations are sent as negative accelerations.
+pub fn field_geometry_to_wire(geometry: &VisionGeometry) -> Result<SslGeometryData, ProtocolError> {
     let g = geometry;
     let optional = |v: Option<f64>, field: &'static str| v.map(|v| int_mm(v, field)).transpose();
     let mut field = SslGeometryFieldSize {
@@ -354,9 +388,9 @@ pub fn field_geometry_to_wire(geometry: &FieldGeometry) -> Result<SslGeometryDat
     }
     let models = (g.ball_model.is_some() || g.chip_model.is_some()).then(|| SslGeometryModels {
         straight_two_phase: g.ball_model.map(|m| SslBallModelStraightTwoPhase {
-            acc_slide: m.acc_slide,
-            acc_roll: m.acc_roll,
-            k_switch: m.k_switch,
+            acc_slide: -m.sliding_deceleration,
+            acc_roll: -m.rolling_deceleration,
+            k_switch: m.switch_ratio,
         }),
         chip_fixed_loss: g.chip_model.map(|m| SslBallModelChipFixedLoss {
             damping_xy_first_hop: m.damping_xy_first_hop,
@@ -373,12 +407,12 @@ mod tests {
 
     #[test]
     fn presets_have_the_rule_dimensions() {
-        let a = FieldGeometry::division_a();
+        let a = VisionGeometry::division_a();
         assert_eq!(
             (a.field_length, a.field_width, a.defense_area_width, a.defense_area_depth),
             (12.0, 9.0, Some(3.6), Some(1.8))
         );
-        let b = FieldGeometry::division_b();
+        let b = VisionGeometry::division_b();
         assert_eq!(
             (b.field_length, b.field_width, b.defense_area_width, b.defense_area_depth),
             (9.0, 6.0, Some(2.0), Some(1.0))
@@ -390,7 +424,7 @@ mod tests {
 
     #[test]
     fn impossible_fields_are_rejected() {
-        let mut wire = field_geometry_to_wire(&FieldGeometry::division_b()).unwrap();
+        let mut wire = field_geometry_to_wire(&VisionGeometry::division_b()).unwrap();
         wire.field.field_width = 0;
         assert!(matches!(
             field_geometry_from_wire(&wire),
@@ -406,7 +440,7 @@ mod tests {
 
     #[test]
     fn markings_convert_to_metres() {
-        let mut g = FieldGeometry::division_b();
+        let mut g = VisionGeometry::division_b();
         g.lines.push(FieldLine {
             name: "TopTouchLine".into(),
             p1: Point2::new(-4.5, 3.0),
@@ -423,12 +457,54 @@ mod tests {
             thickness: 0.01,
             shape: Some(SslFieldShapeType::CenterCircle),
         });
-        g.ball_model = Some(BallModel { acc_slide: -3.0, acc_roll: -0.26, k_switch: 0.64 });
+        g.ball_model = Some(BallModel {
+            sliding_deceleration: 3.0,
+            rolling_deceleration: 0.26,
+            switch_ratio: 0.64,
+        });
         let wire = field_geometry_to_wire(&g).unwrap();
         assert_eq!(wire.field.field_lines[0].p1.x, -4500.0);
         assert_eq!(wire.field.field_arcs[0].radius, 500.0);
         let back = field_geometry_from_wire(&wire).unwrap();
         assert!((back.lines[0].p2.y - 3.0).abs() < 1e-9);
         assert_eq!(back.ball_model, g.ball_model);
+    }
+
+    #[test]
+    fn ball_model_is_sent_as_negative_accelerations_and_a_rising_ball_is_refused() {
+        let mut g = VisionGeometry::division_b();
+        g.ball_model = Some(BallModel::SSL);
+        let mut wire = field_geometry_to_wire(&g).unwrap();
+        let m = wire.models.as_ref().unwrap().straight_two_phase.as_ref().unwrap();
+        assert_eq!((m.acc_slide, m.acc_roll, m.k_switch), (-3.0, -0.3, 0.6));
+        assert_eq!(field_geometry_from_wire(&wire).unwrap().ball_model, Some(BallModel::SSL));
+        for (slide, roll, switch, field) in [
+            (3.0, -0.3, 0.6, "SSL_BallModelStraightTwoPhase.acc_slide"),
+            (-3.0, 0.0, 0.6, "SSL_BallModelStraightTwoPhase.acc_roll"),
+            (-3.0, -0.3, 1.5, "SSL_BallModelStraightTwoPhase.k_switch"),
+        ] {
+            let models = wire.models.as_mut().unwrap();
+            models.straight_two_phase = Some(SslBallModelStraightTwoPhase {
+                acc_slide: slide,
+                acc_roll: roll,
+                k_switch: switch,
+            });
+            let err = field_geometry_from_wire(&wire).unwrap_err();
+            assert!(
+                matches!(err, ProtocolError::InvalidGeometry { field: f, .. } if f == field),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn facts_of_a_preset_rebuild_its_field() {
+        for field in [FieldGeometry::division_a(), FieldGeometry::division_b()] {
+            let facts = VisionGeometry::from_field(&field).field_facts().unwrap();
+            assert_eq!(FieldGeometry::new(facts).unwrap(), field);
+        }
+        let mut g = VisionGeometry::division_b();
+        g.center_circle_radius = None;
+        assert_eq!(g.field_facts(), None);
     }
 }

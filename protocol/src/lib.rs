@@ -14,8 +14,15 @@
 //! - Conversion, each in one tested function: [`vision_frame_from_wire`] /
 //!   [`vision_frame_to_wire`] (mm ↔ m, heading wrapped to `(−π, π]`), [`CameraMerger`]
 //!   (latest frame per camera, confidence-weighted merge), [`field_geometry_from_wire`] /
-//!   [`field_geometry_to_wire`] (mm ↔ m), [`referee_from_wire`] / [`referee_to_wire`]
-//!   (µs ↔ s, designated position mm ↔ m, typed [`Command`] and [`Stage`]).
+//!   [`field_geometry_to_wire`] (mm ↔ m, a [`VisionGeometry`] whose
+//!   [`VisionGeometry::field_facts`] build a `smallsize_types::FieldGeometry`; the
+//!   straight-kick ball model as a `smallsize_types::BallModel`), [`referee_from_wire`] /
+//!   [`referee_to_wire`] (µs ↔ s, designated position mm ↔ m, the command and stage as
+//!   `smallsize_types::RefereeCommand` and `smallsize_types::Stage` through
+//!   [`command_from_wire`] / [`command_to_wire`] and [`stage_from_wire`] /
+//!   [`stage_to_wire`]).
+//! - The shared vocabulary (teams, commands, stages, ball model, angle wrapping) is
+//!   `smallsize-types`'s; this crate converts it to and from the wire.
 //! - Bad input is refused with a typed [`ProtocolError`], never a panic, and at the
 //!   smallest level that holds it. A detection frame whose `t_capture` or `t_sent` is not
 //!   finite is refused whole (`Err`); a single robot or ball with a non-finite coordinate,
@@ -33,16 +40,10 @@
 //! - Logs: [`LogReader`] and [`LogWriter`] stream `SSL_LOG_FILE` version 1, plain or
 //!   gzip, with the optional trailing index, over a `Read`/`Write` the caller opens.
 //!
-//! Speed (`cargo bench -p smallsize-protocol --bench decode`, measured 2026-12-13 on the
-//! 2-core CI-class machine at load ≈ 1.3): a division A frame from 6 cameras in a 3 × 2
-//! grid, each robot reported by every camera whose view (cell + 0.3 m overlap) holds it,
-//! decodes, converts and merges in 4.4 µs; one camera reporting all 22 robots decodes in
-//! 1.76 µs (prost alone) and 2.34 µs with conversion; the unrealistic worst case of every
-//! camera reporting all 22 robots takes 13.2 µs for the six (16.1 µs with the merge).
-//! The element-count walk before decoding (`prescan_1_camera`, 2026-12-16, load ≈ 1.9)
-//! takes 0.25 µs of one camera's 1.69 µs checked decode (prost alone 1.37 µs in the same
-//! run); decode, convert and merge of the 3 × 2 grid went from 3.54 µs without the walk
-//! (same machine, load ≈ 1.3, minutes earlier) to 4.19 µs.
+//! Decoding, conversion and merging of division A detection frames, and the cost of the
+//! element-count walk, are timed by `cargo bench -p smallsize-protocol --bench decode`
+//! (baselines: copying the bytes and prost's decode alone); the last measured figures are
+//! in the repository's `BENCHMARKS.md`.
 //!
 //! Units on the wire: SSL-Vision and the referee's designated position use millimetres
 //! and seconds (`f64` Unix or camera time); the referee uses microseconds; tracked vision,
@@ -50,9 +51,10 @@
 //!
 //! ```
 //! use smallsize_protocol::{
-//!     BallObservation, RobotObservation, Team, VisionFrame, decode_wrapper, encode_vision_frame,
+//!     BallObservation, RobotObservation, VisionFrame, decode_wrapper, encode_vision_frame,
 //!     vision_frame_from_wire,
 //! };
+//! use smallsize_types::Team;
 //! use nalgebra::Point2;
 //!
 //! let frame = VisionFrame {
@@ -94,9 +96,9 @@ pub mod wire;
 
 pub use codec::{FILE_DESCRIPTOR_SET, decode};
 pub use error::ProtocolError;
-pub use frame::{BallObservation, RobotObservation, Team, VisionFrame, m_to_mm, mm_to_m};
+pub use frame::{BallObservation, RobotObservation, VisionFrame, m_to_mm, mm_to_m};
 pub use geometry::{
-    BallModel, ChipModel, FieldArc, FieldGeometry, FieldLine, field_geometry_from_wire,
+    ChipModel, FieldArc, FieldLine, VisionGeometry, field_geometry_from_wire,
     field_geometry_to_wire,
 };
 pub use limits::{Bounded, ElementCounts, Repeated, Schema, count_elements, max_element_heap};
@@ -105,11 +107,11 @@ pub use logfile::{
     LogRecord, LogStats, LogWriter, MessageType, Messages, TimedMessage, parse_index,
 };
 pub use referee::{
-    Command, RefereeState, Stage, TeamInfo, decode_referee, referee_from_wire, referee_to_wire,
-    team_from_wire, team_to_wire,
+    RefereeState, TeamInfo, command_from_wire, command_to_wire, decode_referee, referee_from_wire,
+    referee_to_wire, stage_from_wire, stage_to_wire, team_from_wire, team_to_wire,
 };
 pub use vision::{
     CameraMerger, ConvertedFrame, Detection, MergeSettings, MergedFrame, RefusedDetection,
     decode_wrapper, encode_vision_frame, merge_frames, mirror_frame, vision_frame_from_wire,
-    vision_frame_to_wire, wrap_angle, wrapper_from_vision_frame,
+    vision_frame_to_wire, wrapper_from_vision_frame,
 };

@@ -4,7 +4,9 @@
 use nalgebra::Point2;
 
 use crate::error::ProtocolError;
-use crate::frame::{Team, m_to_mm, mm_to_m};
+use smallsize_types::{RefereeCommand, STAGES, Stage, Team};
+
+use crate::frame::{m_to_mm, mm_to_m};
 use crate::wire::{self, GameEvent, referee};
 
 /// Microseconds on the wire per second.
@@ -46,172 +48,74 @@ fn s_to_u32_us(s: f64, field: &'static str) -> Result<u32, ProtocolError> {
     Ok(us as u32)
 }
 
-/// The fine state of play the referee commands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Command {
-    /// All robots stop at once.
-    Halt,
-    /// Robots slow down (≤ 1.5 m/s) and keep ≥ 0.5 m from the ball.
-    Stop,
-    /// The prepared kickoff or penalty may be taken.
-    NormalStart,
-    /// The ball is free for both teams.
-    ForceStart,
-    /// The team moves into kickoff position.
-    PrepareKickoff(Team),
-    /// The team moves into penalty position.
-    PreparePenalty(Team),
-    /// The team takes a direct free kick.
-    DirectFree(Team),
-    /// The team takes an indirect free kick (deprecated by the rules).
-    IndirectFree(Team),
-    /// The team is in a timeout.
-    Timeout(Team),
-    /// The team scored (deprecated: watch the score instead).
-    Goal(Team),
-    /// The team places the ball at the designated position.
-    BallPlacement(Team),
-    /// A value this crate does not know; kept so that newer controllers do not break us.
-    Unknown(i32),
-}
-
-impl Command {
-    /// Converts the wire's enum value; unknown values become [`Command::Unknown`].
-    #[allow(deprecated)] // the deprecated commands still appear in old logs
-    pub fn from_wire(value: i32) -> Self {
-        use referee::Command as W;
-        match W::try_from(value) {
-            Ok(W::Halt) => Self::Halt,
-            Ok(W::Stop) => Self::Stop,
-            Ok(W::NormalStart) => Self::NormalStart,
-            Ok(W::ForceStart) => Self::ForceStart,
-            Ok(W::PrepareKickoffYellow) => Self::PrepareKickoff(Team::Yellow),
-            Ok(W::PrepareKickoffBlue) => Self::PrepareKickoff(Team::Blue),
-            Ok(W::PreparePenaltyYellow) => Self::PreparePenalty(Team::Yellow),
-            Ok(W::PreparePenaltyBlue) => Self::PreparePenalty(Team::Blue),
-            Ok(W::DirectFreeYellow) => Self::DirectFree(Team::Yellow),
-            Ok(W::DirectFreeBlue) => Self::DirectFree(Team::Blue),
-            Ok(W::IndirectFreeYellow) => Self::IndirectFree(Team::Yellow),
-            Ok(W::IndirectFreeBlue) => Self::IndirectFree(Team::Blue),
-            Ok(W::TimeoutYellow) => Self::Timeout(Team::Yellow),
-            Ok(W::TimeoutBlue) => Self::Timeout(Team::Blue),
-            Ok(W::GoalYellow) => Self::Goal(Team::Yellow),
-            Ok(W::GoalBlue) => Self::Goal(Team::Blue),
-            Ok(W::BallPlacementYellow) => Self::BallPlacement(Team::Yellow),
-            Ok(W::BallPlacementBlue) => Self::BallPlacement(Team::Blue),
-            Err(_) => Self::Unknown(value),
-        }
-    }
-
-    /// The wire's enum value.
-    #[allow(deprecated)]
-    pub fn to_wire(self) -> i32 {
-        use referee::Command as W;
-        let pick = |team: Team, yellow: W, blue: W| match team {
-            Team::Yellow => yellow,
-            Team::Blue => blue,
-        };
-        let w = match self {
-            Self::Halt => W::Halt,
-            Self::Stop => W::Stop,
-            Self::NormalStart => W::NormalStart,
-            Self::ForceStart => W::ForceStart,
-            Self::PrepareKickoff(t) => pick(t, W::PrepareKickoffYellow, W::PrepareKickoffBlue),
-            Self::PreparePenalty(t) => pick(t, W::PreparePenaltyYellow, W::PreparePenaltyBlue),
-            Self::DirectFree(t) => pick(t, W::DirectFreeYellow, W::DirectFreeBlue),
-            Self::IndirectFree(t) => pick(t, W::IndirectFreeYellow, W::IndirectFreeBlue),
-            Self::Timeout(t) => pick(t, W::TimeoutYellow, W::TimeoutBlue),
-            Self::Goal(t) => pick(t, W::GoalYellow, W::GoalBlue),
-            Self::BallPlacement(t) => pick(t, W::BallPlacementYellow, W::BallPlacementBlue),
-            Self::Unknown(v) => return v,
-        };
-        w as i32
-    }
-
-    /// The team the command is for, if it names one.
-    pub fn team(self) -> Option<Team> {
-        match self {
-            Self::PrepareKickoff(t)
-            | Self::PreparePenalty(t)
-            | Self::DirectFree(t)
-            | Self::IndirectFree(t)
-            | Self::Timeout(t)
-            | Self::Goal(t)
-            | Self::BallPlacement(t) => Some(t),
-            Self::Halt | Self::Stop | Self::NormalStart | Self::ForceStart | Self::Unknown(_) => {
-                None
-            }
-        }
+/// Converts the wire's command value; unknown values become [`RefereeCommand::Unknown`].
+#[allow(deprecated)] // the deprecated commands still appear in old logs
+pub fn command_from_wire(value: i32) -> RefereeCommand {
+    use RefereeCommand as C;
+    use referee::Command as W;
+    match W::try_from(value) {
+        Ok(W::Halt) => C::Halt,
+        Ok(W::Stop) => C::Stop,
+        Ok(W::NormalStart) => C::NormalStart,
+        Ok(W::ForceStart) => C::ForceStart,
+        Ok(W::PrepareKickoffYellow) => C::PrepareKickoff(Team::Yellow),
+        Ok(W::PrepareKickoffBlue) => C::PrepareKickoff(Team::Blue),
+        Ok(W::PreparePenaltyYellow) => C::PreparePenalty(Team::Yellow),
+        Ok(W::PreparePenaltyBlue) => C::PreparePenalty(Team::Blue),
+        Ok(W::DirectFreeYellow) => C::DirectFree(Team::Yellow),
+        Ok(W::DirectFreeBlue) => C::DirectFree(Team::Blue),
+        Ok(W::IndirectFreeYellow) => C::IndirectFree(Team::Yellow),
+        Ok(W::IndirectFreeBlue) => C::IndirectFree(Team::Blue),
+        Ok(W::TimeoutYellow) => C::Timeout(Team::Yellow),
+        Ok(W::TimeoutBlue) => C::Timeout(Team::Blue),
+        Ok(W::GoalYellow) => C::Goal(Team::Yellow),
+        Ok(W::GoalBlue) => C::Goal(Team::Blue),
+        Ok(W::BallPlacementYellow) => C::BallPlacement(Team::Yellow),
+        Ok(W::BallPlacementBlue) => C::BallPlacement(Team::Blue),
+        Err(_) => C::Unknown(value),
     }
 }
 
-/// The coarse stage of the game.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Stage {
-    /// Before the first half.
-    NormalFirstHalfPre,
-    /// First half.
-    NormalFirstHalf,
-    /// Half time.
-    NormalHalfTime,
-    /// Before the second half.
-    NormalSecondHalfPre,
-    /// Second half.
-    NormalSecondHalf,
-    /// Break before extra time.
-    ExtraTimeBreak,
-    /// Before the first extra half.
-    ExtraFirstHalfPre,
-    /// First extra half.
-    ExtraFirstHalf,
-    /// Extra half time.
-    ExtraHalfTime,
-    /// Before the second extra half.
-    ExtraSecondHalfPre,
-    /// Second extra half.
-    ExtraSecondHalf,
-    /// Break before the shootout.
-    PenaltyShootoutBreak,
-    /// Penalty shootout.
-    PenaltyShootout,
-    /// Game over.
-    PostGame,
-    /// A value this crate does not know.
-    Unknown(i32),
+/// The wire's value of a command ([`RefereeCommand::Unknown`] keeps its value).
+#[allow(deprecated)]
+pub fn command_to_wire(command: RefereeCommand) -> i32 {
+    use RefereeCommand as C;
+    use referee::Command as W;
+    let pick = |team: Team, yellow: W, blue: W| match team {
+        Team::Yellow => yellow,
+        Team::Blue => blue,
+    };
+    let w = match command {
+        C::Halt => W::Halt,
+        C::Stop => W::Stop,
+        C::NormalStart => W::NormalStart,
+        C::ForceStart => W::ForceStart,
+        C::PrepareKickoff(t) => pick(t, W::PrepareKickoffYellow, W::PrepareKickoffBlue),
+        C::PreparePenalty(t) => pick(t, W::PreparePenaltyYellow, W::PreparePenaltyBlue),
+        C::DirectFree(t) => pick(t, W::DirectFreeYellow, W::DirectFreeBlue),
+        C::IndirectFree(t) => pick(t, W::IndirectFreeYellow, W::IndirectFreeBlue),
+        C::Timeout(t) => pick(t, W::TimeoutYellow, W::TimeoutBlue),
+        C::Goal(t) => pick(t, W::GoalYellow, W::GoalBlue),
+        C::BallPlacement(t) => pick(t, W::BallPlacementYellow, W::BallPlacementBlue),
+        C::Unknown(v) => return v,
+    };
+    w as i32
 }
 
-const STAGES: [Stage; 14] = [
-    Stage::NormalFirstHalfPre,
-    Stage::NormalFirstHalf,
-    Stage::NormalHalfTime,
-    Stage::NormalSecondHalfPre,
-    Stage::NormalSecondHalf,
-    Stage::ExtraTimeBreak,
-    Stage::ExtraFirstHalfPre,
-    Stage::ExtraFirstHalf,
-    Stage::ExtraHalfTime,
-    Stage::ExtraSecondHalfPre,
-    Stage::ExtraSecondHalf,
-    Stage::PenaltyShootoutBreak,
-    Stage::PenaltyShootout,
-    Stage::PostGame,
-];
+/// Converts the wire's stage value (0…13 as published, the order of [`STAGES`]); others
+/// become [`Stage::Unknown`].
+pub fn stage_from_wire(value: i32) -> Stage {
+    usize::try_from(value)
+        .ok()
+        .and_then(|i| STAGES.get(i).copied())
+        .unwrap_or(Stage::Unknown(value))
+}
 
-impl Stage {
-    /// Converts the wire's enum value (0…13 as published); others become [`Stage::Unknown`].
-    pub fn from_wire(value: i32) -> Self {
-        usize::try_from(value)
-            .ok()
-            .and_then(|i| STAGES.get(i).copied())
-            .unwrap_or(Self::Unknown(value))
-    }
-
-    /// The wire's enum value.
-    pub fn to_wire(self) -> i32 {
-        match self {
-            Self::Unknown(v) => v,
-            known => STAGES.iter().position(|s| *s == known).map_or(-1, |i| i as i32),
-        }
+/// The wire's value of a stage ([`Stage::Unknown`] keeps its value).
+pub fn stage_to_wire(stage: Stage) -> i32 {
+    match stage {
+        Stage::Unknown(v) => v,
+        known => STAGES.iter().position(|s| *s == known).map_or(-1, |i| i as i32),
     }
 }
 
@@ -262,7 +166,7 @@ pub struct RefereeState {
     /// Time left in the stage, s; negative when over time.
     pub stage_time_left: Option<f64>,
     /// Current command.
-    pub command: Command,
+    pub command: RefereeCommand,
     /// Commands issued since the controller started (mod 2³²).
     pub command_counter: u32,
     /// Unix time the command was issued, s.
@@ -276,7 +180,7 @@ pub struct RefereeState {
     /// True if blue defends the goal at `+x`.
     pub blue_team_on_positive_half: Option<bool>,
     /// Command that follows the current stoppage.
-    pub next_command: Option<Command>,
+    pub next_command: Option<RefereeCommand>,
     /// Game events since the last running state (wire type; its locations are already m).
     pub game_events: Vec<GameEvent>,
     /// Time until the current action times out, s; may be negative.
@@ -381,16 +285,16 @@ pub fn referee_from_wire(r: &wire::Referee) -> Result<RefereeState, ProtocolErro
     Ok(RefereeState {
         source_identifier: r.source_identifier.clone(),
         packet_timestamp: us_to_s(r.packet_timestamp as f64),
-        stage: Stage::from_wire(r.stage),
+        stage: stage_from_wire(r.stage),
         stage_time_left: r.stage_time_left.map(|us| us_to_s(us as f64)),
-        command: Command::from_wire(r.command),
+        command: command_from_wire(r.command),
         command_counter: r.command_counter,
         command_timestamp: us_to_s(r.command_timestamp as f64),
         yellow: team_info_from_wire(&r.yellow),
         blue: team_info_from_wire(&r.blue),
         designated_position,
         blue_team_on_positive_half: r.blue_team_on_positive_half,
-        next_command: r.next_command.map(Command::from_wire),
+        next_command: r.next_command.map(command_from_wire),
         game_events: r.game_events.clone(),
         current_action_time_remaining: r.current_action_time_remaining.map(|us| us_to_s(us as f64)),
         status_message: r.status_message.clone(),
@@ -418,19 +322,19 @@ pub fn referee_to_wire(state: &RefereeState) -> Result<wire::Referee, ProtocolEr
         source_identifier: state.source_identifier.clone(),
         match_type: None,
         packet_timestamp: s_to_u64_us(state.packet_timestamp, "packet_timestamp")?,
-        stage: state.stage.to_wire(),
+        stage: stage_to_wire(state.stage),
         stage_time_left: state
             .stage_time_left
             .map(|s| s_to_i64_us(s, "stage_time_left"))
             .transpose()?,
-        command: state.command.to_wire(),
+        command: command_to_wire(state.command),
         command_counter: state.command_counter,
         command_timestamp: s_to_u64_us(state.command_timestamp, "command_timestamp")?,
         yellow: team_info_to_wire(&state.yellow)?,
         blue: team_info_to_wire(&state.blue)?,
         designated_position,
         blue_team_on_positive_half: state.blue_team_on_positive_half,
-        next_command: state.next_command.map(Command::to_wire),
+        next_command: state.next_command.map(command_to_wire),
         game_events: state.game_events.clone(),
         game_event_proposals: Vec::new(),
         current_action_time_remaining: state
@@ -449,16 +353,16 @@ mod tests {
     #[test]
     fn every_command_and_stage_value_round_trips() {
         for v in -2..40 {
-            let c = Command::from_wire(v);
-            assert_eq!(c.to_wire(), v);
-            assert_eq!(matches!(c, Command::Unknown(_)), !(0..18).contains(&v), "value {v}");
-            let s = Stage::from_wire(v);
-            assert_eq!(s.to_wire(), v);
+            let c = command_from_wire(v);
+            assert_eq!(command_to_wire(c), v);
+            assert_eq!(matches!(c, RefereeCommand::Unknown(_)), !(0..18).contains(&v), "value {v}");
+            let s = stage_from_wire(v);
+            assert_eq!(stage_to_wire(s), v);
             assert_eq!(matches!(s, Stage::Unknown(_)), !(0..14).contains(&v), "value {v}");
         }
-        assert_eq!(Command::from_wire(16), Command::BallPlacement(Team::Yellow));
-        assert_eq!(Command::from_wire(9).team(), Some(Team::Blue));
-        assert_eq!(Stage::from_wire(13), Stage::PostGame);
+        assert_eq!(command_from_wire(16), RefereeCommand::BallPlacement(Team::Yellow));
+        assert_eq!(command_from_wire(9).team(), Some(Team::Blue));
+        assert_eq!(stage_from_wire(13), Stage::PostGame);
     }
 
     #[test]
@@ -479,9 +383,9 @@ mod tests {
         let state = referee_from_wire(&wire).unwrap();
         assert!((state.packet_timestamp - 1_677_688_317.123_456).abs() < 1e-6);
         assert_eq!(state.stage_time_left, Some(-2.5));
-        assert_eq!(state.command, Command::BallPlacement(Team::Blue));
+        assert_eq!(state.command, RefereeCommand::BallPlacement(Team::Blue));
         assert_eq!(state.designated_position, Some(Point2::new(1.5, -0.25)));
-        assert_eq!(state.next_command, Some(Command::DirectFree(Team::Blue)));
+        assert_eq!(state.next_command, Some(RefereeCommand::DirectFree(Team::Blue)));
         assert_eq!(state.team(Team::Blue).goalkeeper, 7);
         assert_eq!(state.blue.yellow_card_times, vec![120.0]);
         assert_eq!(referee_to_wire(&state).unwrap().packet_timestamp, wire.packet_timestamp);

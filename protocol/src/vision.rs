@@ -11,19 +11,14 @@ use std::f64::consts::PI;
 
 use nalgebra::Point2;
 use prost::Message;
+use smallsize_types::{Team, wrap_angle};
 
 use crate::error::ProtocolError;
-use crate::frame::{BallObservation, RobotObservation, Team, VisionFrame, m_to_mm, mm_to_m};
+use crate::frame::{BallObservation, RobotObservation, VisionFrame, m_to_mm, mm_to_m};
 use crate::wire::{SslDetectionBall, SslDetectionFrame, SslDetectionRobot, SslWrapperPacket};
 
 /// Largest robot id the league uses.
 const MAX_ROBOT_ID: u32 = 15;
-
-/// Wraps an angle into `(−π, π]`, rad.
-pub fn wrap_angle(angle: f64) -> f64 {
-    let wrapped = (angle + PI).rem_euclid(2.0 * PI) - PI;
-    if wrapped <= -PI { wrapped + 2.0 * PI } else { wrapped }
-}
 
 fn finite(value: f64, field: &'static str) -> Result<f64, ProtocolError> {
     if value.is_finite() { Ok(value) } else { Err(ProtocolError::NonFinite { field }) }

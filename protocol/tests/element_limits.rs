@@ -16,8 +16,7 @@ use smallsize_protocol::{
     decode_wrapper, max_element_heap,
 };
 
-const LOG: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/robocin-lab-2023-03-01.log.gz");
+const LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/robocin-lab-2023-03-01.log.gz");
 
 fn len(n: usize) -> u32 {
     u32::try_from(n).unwrap()

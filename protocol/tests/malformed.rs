@@ -8,7 +8,7 @@ use prost::Message;
 
 use smallsize_protocol::wire::*;
 use smallsize_protocol::{
-    FieldGeometry, LogReader, LogReaderSettings, LogWriter, MessageType, ProtocolError, decode,
+    LogReader, LogReaderSettings, LogWriter, MessageType, ProtocolError, VisionGeometry, decode,
     decode_referee, decode_wrapper, field_geometry_from_wire, field_geometry_to_wire,
     referee_from_wire, vision_frame_from_wire,
 };
@@ -58,7 +58,7 @@ fn sample_wrapper() -> SslWrapperPacket {
             robots_yellow: vec![robot],
             robots_blue: vec![],
         }),
-        geometry: Some(field_geometry_to_wire(&FieldGeometry::division_a()).unwrap()),
+        geometry: Some(field_geometry_to_wire(&VisionGeometry::division_a()).unwrap()),
     }
 }
 
@@ -149,7 +149,7 @@ fn unknown_fields_and_enum_values_are_tolerated() {
     bytes.extend_from_slice(&[0x98, 0x06, 0x07, 0x20, 0xc8, 0x01]);
     let wire = decode_referee(&bytes).unwrap();
     let state = referee_from_wire(&wire).unwrap();
-    assert_eq!(state.command, smallsize_protocol::Command::Unknown(200));
+    assert_eq!(state.command, smallsize_types::RefereeCommand::Unknown(200));
 }
 
 #[test]

@@ -1,16 +1,16 @@
-//! The real lab recording `shared/data/robocin-lab-2023-03-01.log.gz`, checked against the
-//! counts and values its README states (measured independently of this crate).
+//! The real lab recording `data/robocin-lab-2023-03-01.log.gz` (vendored at the repository
+//! root), checked against the counts and values its README (`data/README.md`) states
+//! (measured independently of this crate).
 
 use std::collections::BTreeMap;
 use std::fs::File;
 
 use smallsize_protocol::{
-    Command, LogMessage, LogReader, Stage, Team, field_geometry_from_wire, referee_from_wire,
-    vision_frame_from_wire,
+    LogMessage, LogReader, field_geometry_from_wire, referee_from_wire, vision_frame_from_wire,
 };
+use smallsize_types::{RefereeCommand, Stage, Team};
 
-const LOG: &str =
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/data/robocin-lab-2023-03-01.log.gz");
+const LOG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../data/robocin-lab-2023-03-01.log.gz");
 
 #[test]
 fn robocin_lab_log_matches_its_readme() {
@@ -73,7 +73,7 @@ fn robocin_lab_log_matches_its_readme() {
             LogMessage::Referee(wire) => {
                 referee += 1;
                 let state = referee_from_wire(&wire).expect("valid referee");
-                assert_eq!(state.command, Command::Halt);
+                assert_eq!(state.command, RefereeCommand::Halt);
                 assert_eq!(state.stage, Stage::NormalFirstHalf);
             }
             LogMessage::Tracked(_) => panic!("the README lists no tracked vision"),

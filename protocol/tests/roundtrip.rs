@@ -8,11 +8,12 @@ use proptest::prelude::*;
 
 use smallsize_protocol::wire::{self, *};
 use smallsize_protocol::{
-    BallObservation, Command, FieldGeometry, LogMessage, LogReader, LogWriter, MessageType,
-    RefereeState, RobotObservation, Stage, Team, TeamInfo, TimedMessage, VisionFrame, decode,
-    field_geometry_from_wire, field_geometry_to_wire, referee_from_wire, referee_to_wire,
+    BallObservation, LogMessage, LogReader, LogWriter, MessageType, RefereeState, RobotObservation,
+    TeamInfo, TimedMessage, VisionFrame, VisionGeometry, decode, field_geometry_from_wire,
+    field_geometry_to_wire, referee_from_wire, referee_to_wire, stage_from_wire,
     vision_frame_from_wire, vision_frame_to_wire,
 };
+use smallsize_types::{RefereeCommand, Team};
 
 fn f() -> impl Strategy<Value = f32> {
     -1.0e4f32..1.0e4
@@ -642,21 +643,21 @@ fn si_frame() -> impl Strategy<Value = VisionFrame> {
         })
 }
 
-fn si_command() -> impl Strategy<Value = Command> {
+fn si_command() -> impl Strategy<Value = RefereeCommand> {
     let team = any::<bool>().prop_map(|y| if y { Team::Yellow } else { Team::Blue });
     prop_oneof![
-        Just(Command::Halt),
-        Just(Command::Stop),
-        Just(Command::NormalStart),
-        Just(Command::ForceStart),
-        team.clone().prop_map(Command::PrepareKickoff),
-        team.clone().prop_map(Command::PreparePenalty),
-        team.clone().prop_map(Command::DirectFree),
-        team.clone().prop_map(Command::IndirectFree),
-        team.clone().prop_map(Command::Timeout),
-        team.clone().prop_map(Command::Goal),
-        team.prop_map(Command::BallPlacement),
-        (18i32..1000).prop_map(Command::Unknown),
+        Just(RefereeCommand::Halt),
+        Just(RefereeCommand::Stop),
+        Just(RefereeCommand::NormalStart),
+        Just(RefereeCommand::ForceStart),
+        team.clone().prop_map(RefereeCommand::PrepareKickoff),
+        team.clone().prop_map(RefereeCommand::PreparePenalty),
+        team.clone().prop_map(RefereeCommand::DirectFree),
+        team.clone().prop_map(RefereeCommand::IndirectFree),
+        team.clone().prop_map(RefereeCommand::Timeout),
+        team.clone().prop_map(RefereeCommand::Goal),
+        team.prop_map(RefereeCommand::BallPlacement),
+        (18i32..1000).prop_map(RefereeCommand::Unknown),
     ]
 }
 
@@ -712,7 +713,7 @@ fn si_referee() -> impl Strategy<Value = RefereeState> {
             )| RefereeState {
                 source_identifier: Some("gc".into()),
                 packet_timestamp: packet_us as f64 / 1e6,
-                stage: Stage::from_wire(stage),
+                stage: stage_from_wire(stage),
                 stage_time_left: left_us.map(|us| us as f64 / 1e6),
                 command,
                 command_counter,
@@ -822,7 +823,7 @@ proptest! {
         length in 1i32..20_000, width in 1i32..20_000, goal in 0i32..3000, depth in 0i32..500,
         boundary in 0i32..1000, defense in option::of((1i32..2000, 1i32..5000)),
     ) {
-        let mut wire = field_geometry_to_wire(&FieldGeometry::division_b()).unwrap();
+        let mut wire = field_geometry_to_wire(&VisionGeometry::division_b()).unwrap();
         wire.field.field_length = length;
         wire.field.field_width = width;
         wire.field.goal_width = goal;

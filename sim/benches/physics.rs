@@ -6,10 +6,8 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Point2, Vector2};
-use smallsize_protocol::Team;
-use smallsize_sim::{
-    BallState, FieldGeometry, PhysicsParams, RobotCommand, SimConfig, Simulator, World,
-};
+use smallsize_sim::{BallTruth, PhysicsParams, PhysicsWorld, SimCommand, SimConfig, Simulator};
+use smallsize_types::{FieldGeometry, Team};
 use std::hint::black_box;
 
 const DT: f64 = 0.001;
@@ -17,18 +15,18 @@ const STEPS_PER_SECOND: usize = 1000;
 
 /// Every robot weaves at up to 2.5 m/s (body frame), commands re-sent at 60 Hz: they
 /// meet each other, the walls and the ball.
-fn command(k: usize, i: usize) -> RobotCommand {
+fn command(k: usize, i: usize) -> SimCommand {
     let t = k as f64 * DT;
     let a = 0.7 + 0.13 * i as f64;
-    RobotCommand::velocity(
+    SimCommand::velocity(
         Vector2::new(2.5 * (a * t).cos(), 2.5 * (1.3 * a * t).sin()),
         0.5 * (a * t).sin(),
     )
 }
 
-fn eleven_a_side() -> World {
+fn eleven_a_side() -> PhysicsWorld {
     let field = FieldGeometry::division_a();
-    let mut w = World::for_field(PhysicsParams::default(), &field, 1).unwrap();
+    let mut w = PhysicsWorld::for_field(PhysicsParams::default(), &field, 1).unwrap();
     for (team, sx) in [(Team::Blue, -1.0), (Team::Yellow, 1.0)] {
         for id in 0..11u8 {
             let p = Point2::new(sx * (0.5 + 0.5 * (id % 4) as f64), -4.0 + 0.7 * id as f64);
@@ -36,11 +34,11 @@ fn eleven_a_side() -> World {
         }
     }
     let v = Vector2::new(3.0, 1.7);
-    w.place_ball(BallState { velocity: v, ..BallState::at_rest(Point2::origin()) }).unwrap();
+    w.place_ball(BallTruth { velocity: v, ..BallTruth::at_rest(Point2::origin()) }).unwrap();
     w
 }
 
-fn run_world(w: &mut World, k: &mut usize) {
+fn run_world(w: &mut PhysicsWorld, k: &mut usize) {
     let ids: Vec<(Team, u8)> = w.robots().map(|r| (r.team, r.id)).collect();
     for _ in 0..STEPS_PER_SECOND {
         if k.is_multiple_of(16) {
@@ -85,9 +83,9 @@ fn physics(c: &mut Criterion) {
     });
     g.bench_function("world_ball_only", |b| {
         let field = FieldGeometry::division_a();
-        let mut w = World::for_field(PhysicsParams::default(), &field, 1).unwrap();
+        let mut w = PhysicsWorld::for_field(PhysicsParams::default(), &field, 1).unwrap();
         let v = Vector2::new(3.0, 1.7);
-        w.place_ball(BallState { velocity: v, ..BallState::at_rest(Point2::origin()) }).unwrap();
+        w.place_ball(BallTruth { velocity: v, ..BallTruth::at_rest(Point2::origin()) }).unwrap();
         let mut k = 0;
         b.iter(|| {
             run_world(&mut w, &mut k);

@@ -1,6 +1,6 @@
 //! The crate's one error type.
 
-use smallsize_protocol::Team;
+use smallsize_types::Team;
 
 /// Everything that can go wrong when configuring or driving the simulator.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -4,32 +4,30 @@ use nalgebra::{Point2, Rotation2, Vector2};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
-use smallsize_protocol::Team;
-
-use crate::SimError;
-use crate::field::{FieldGeometry, Segment};
-use crate::robot::{
-    Dribbler, Drive, Kick, MAX_KICK_SPEED_M_S, Robot, RobotCommand, RobotParams, RobotState,
-    WheelGeometry,
+use smallsize_types::{
+    BALL_MASS_KG, BALL_RADIUS_M, BallModel, FieldGeometry, GRAVITY_M_S2, MAX_BALL_SPEED_MPS, Team,
+    wrap_angle,
 };
 
-/// Standard gravity, m/s².
-pub const GRAVITY_M_S2: f64 = 9.81;
+use crate::SimError;
+use crate::field::{Segment, check_field, field_walls};
+use crate::robot::{
+    Dribbler, Drive, KickRequest, Robot, RobotParams, RobotTruth, SimCommand, WheelGeometry,
+};
 
 /// Ball parameters: size, mass, the two-phase friction model and restitutions.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BallParams {
-    /// Radius, m (SSL: 0.0215).
+    /// Radius, m (SSL: [`BALL_RADIUS_M`], 0.0215).
     pub radius: f64,
-    /// Mass, kg (SSL golf ball: 0.046).
+    /// Mass, kg (SSL golf ball: [`BALL_MASS_KG`], 0.046).
     pub mass: f64,
-    /// Deceleration while the ball slides on the carpet, m/s² (≈ 3).
-    pub sliding_deceleration: f64,
-    /// Deceleration while the ball rolls, m/s² (≈ 0.3).
-    pub rolling_deceleration: f64,
-    /// Fraction of the speed at the start of sliding that remains when the ball starts
-    /// to roll, in `(0, 1)`; `5/7` for a solid sphere starting without spin.
-    pub switch_fraction: f64,
+    /// The two-phase friction: sliding deceleration (≈ 3 m/s²), rolling deceleration
+    /// (≈ 0.3 m/s²), and the switch ratio, the fraction of the speed at the start of
+    /// sliding that remains when the ball starts to roll, here in `(0, 1)`
+    /// ([`BallModel::SOLID_SPHERE`]: `5/7`, a solid sphere starting without spin).
+    /// [`BallModel::travel_distance`] and [`BallModel::stop_time`] give a kick's range.
+    pub model: BallModel,
     /// Coefficient of restitution against a robot's round hull, 0…1.
     pub restitution_robot: f64,
     /// Coefficient of restitution against a robot's flat front (dribbler off), 0…1.
@@ -45,11 +43,9 @@ pub struct BallParams {
 impl Default for BallParams {
     fn default() -> Self {
         BallParams {
-            radius: 0.0215,
-            mass: 0.046,
-            sliding_deceleration: 3.0,
-            rolling_deceleration: 0.3,
-            switch_fraction: 5.0 / 7.0,
+            radius: BALL_RADIUS_M,
+            mass: BALL_MASS_KG,
+            model: BallModel::SOLID_SPHERE,
             restitution_robot: 0.5,
             restitution_front: 0.3,
             restitution_wall: 0.6,
@@ -65,8 +61,8 @@ impl BallParams {
         let positive = [
             ("radius", self.radius),
             ("mass", self.mass),
-            ("sliding_deceleration", self.sliding_deceleration),
-            ("rolling_deceleration", self.rolling_deceleration),
+            ("model.sliding_deceleration", self.model.sliding_deceleration),
+            ("model.rolling_deceleration", self.model.rolling_deceleration),
             ("landing_speed", self.landing_speed),
         ];
         for (name, value) in positive {
@@ -85,29 +81,15 @@ impl BallParams {
                 return Err(SimError::OutOfRange { name, value, expected: "0 ≤ e ≤ 1" });
             }
         }
-        if !(self.switch_fraction > 0.0 && self.switch_fraction < 1.0) {
+        // The spin-up factor k = f/(1 − f) needs f < 1, not only BallModel's f ≤ 1.
+        if !(self.model.switch_ratio > 0.0 && self.model.switch_ratio < 1.0) {
             return Err(SimError::OutOfRange {
-                name: "switch_fraction",
-                value: self.switch_fraction,
+                name: "model.switch_ratio",
+                value: self.model.switch_ratio,
                 expected: "0 < f < 1",
             });
         }
         Ok(())
-    }
-
-    /// Distance, m, a ball kicked at `v0` m/s without spin travels on an open floor:
-    /// `v0²(1 − f²)/(2 a_slide) + f² v0²/(2 a_roll)` (sliding until `f·v0`, then rolling).
-    pub fn travel_distance(&self, v0: f64) -> f64 {
-        let f = self.switch_fraction;
-        v0 * v0 * (1.0 - f * f) / (2.0 * self.sliding_deceleration)
-            + f * f * v0 * v0 / (2.0 * self.rolling_deceleration)
-    }
-
-    /// Time, s, until a ball kicked at `v0` m/s without spin stops:
-    /// `v0(1 − f)/a_slide + f v0/a_roll`.
-    pub fn stop_time(&self, v0: f64) -> f64 {
-        let f = self.switch_fraction;
-        v0 * (1.0 - f) / self.sliding_deceleration + f * v0 / self.rolling_deceleration
     }
 }
 
@@ -156,7 +138,7 @@ impl PhysicsParams {
 
 /// The true state of the ball.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BallState {
+pub struct BallTruth {
     /// Ground projection of the centre, m, field frame.
     pub position: Point2<f64>,
     /// Height of the centre above its resting height, m (0 on the ground).
@@ -170,10 +152,10 @@ pub struct BallState {
     pub roll_velocity: Vector2<f64>,
 }
 
-impl BallState {
+impl BallTruth {
     /// A ball lying still at `position`.
     pub fn at_rest(position: Point2<f64>) -> Self {
-        BallState {
+        BallTruth {
             position,
             height: 0.0,
             velocity: Vector2::zeros(),
@@ -196,7 +178,7 @@ pub struct KickEvent {
     /// The kicking robot's id.
     pub id: u8,
     /// The kick, with its speed already capped.
-    pub kick: Kick,
+    pub kick: KickRequest,
 }
 
 /// Which part of a robot is nearest to a point.
@@ -314,7 +296,7 @@ impl Bounds {
 /// exact shape. The ball slides, then rolls; in the air it flies ballistically and passes
 /// over robots above their height.
 #[derive(Debug, Clone)]
-pub struct World {
+pub struct PhysicsWorld {
     params: PhysicsParams,
     wheels: WheelGeometry,
     walls: Vec<Segment>,
@@ -324,7 +306,7 @@ pub struct World {
     sweep: Vec<usize>,
     /// Kept sorted by `(team, id)` so every loop runs in a fixed order.
     robots: Vec<Robot>,
-    ball: BallState,
+    ball: BallTruth,
     /// Index into `robots` of the robot holding the ball on its dribbler.
     holder: Option<usize>,
     /// Lateral offset of the held ball on the dribbler, m, robot frame.
@@ -342,7 +324,7 @@ fn team_index(t: Team) -> u8 {
     }
 }
 
-impl World {
+impl PhysicsWorld {
     /// An empty world with the given walls (m, field frame; may be empty), the ball at
     /// the origin, and command noise drawn from a generator seeded with `seed`.
     pub fn new(params: PhysicsParams, walls: Vec<Segment>, seed: u64) -> Result<Self, SimError> {
@@ -356,14 +338,14 @@ impl World {
                 });
             }
         }
-        Ok(World {
+        Ok(PhysicsWorld {
             params,
             wheels: WheelGeometry::thesis(),
             wall_bounds: walls.iter().map(Bounds::of).collect(),
             sweep: Vec::new(),
             walls,
             robots: Vec::new(),
-            ball: BallState::at_rest(Point2::origin()),
+            ball: BallTruth::at_rest(Point2::origin()),
             holder: None,
             held_y: 0.0,
             time: 0.0,
@@ -373,14 +355,14 @@ impl World {
         })
     }
 
-    /// An empty world walled like `field` (boundary walls and goals).
+    /// An empty world walled like `field` (boundary walls and goals, [`field_walls`]).
     pub fn for_field(
         params: PhysicsParams,
         field: &FieldGeometry,
         seed: u64,
     ) -> Result<Self, SimError> {
-        field.validate()?;
-        World::new(params, field.walls(), seed)
+        check_field(field)?;
+        PhysicsWorld::new(params, field_walls(field), seed)
     }
 
     /// Replaces the wheel geometry used to read [`Drive::WheelSpeeds`] commands.
@@ -404,17 +386,17 @@ impl World {
     }
 
     /// The ball's true state.
-    pub fn ball(&self) -> &BallState {
+    pub fn ball(&self) -> &BallTruth {
         &self.ball
     }
 
     /// True states of every robot on the field, ordered by team (blue first), then id.
-    pub fn robots(&self) -> impl Iterator<Item = &RobotState> + '_ {
+    pub fn robots(&self) -> impl Iterator<Item = &RobotTruth> + '_ {
         self.robots.iter().map(|r| &r.state)
     }
 
     /// The true state of one robot, if it is on the field.
-    pub fn robot(&self, team: Team, id: u8) -> Option<&RobotState> {
+    pub fn robot(&self, team: Team, id: u8) -> Option<&RobotTruth> {
         self.find(team, id).ok().map(|i| &self.robots[i].state)
     }
 
@@ -466,11 +448,11 @@ impl World {
             return Err(SimError::InvalidRobotId { id });
         }
         check_position("position", &[position.x, position.y, orientation])?;
-        let state = RobotState {
+        let state = RobotTruth {
             team,
             id,
             position,
-            orientation: crate::robot::wrap_angle(orientation),
+            orientation: wrap_angle(orientation),
             velocity: Vector2::zeros(),
             angular_velocity: 0.0,
         };
@@ -506,7 +488,7 @@ impl World {
     }
 
     /// Replaces the ball's state (a teleport); the ball leaves any dribbler.
-    pub fn place_ball(&mut self, ball: BallState) -> Result<(), SimError> {
+    pub fn place_ball(&mut self, ball: BallTruth) -> Result<(), SimError> {
         check_position("ball position", &[ball.position.x, ball.position.y, ball.height])?;
         check_speed(
             "ball velocity",
@@ -532,14 +514,14 @@ impl World {
 
     /// Sends a command to a robot; it holds until the next. Command noise (the robot
     /// parameters' σ) is drawn once per command.
-    pub fn set_command(&mut self, team: Team, id: u8, cmd: &RobotCommand) -> Result<(), SimError> {
+    pub fn set_command(&mut self, team: Team, id: u8, cmd: &SimCommand) -> Result<(), SimError> {
         let i = self.find(team, id).map_err(|_| SimError::UnknownRobot { team, id })?;
         let (v, w) = match &cmd.drive {
             Drive::BodyVelocity { v_robot, omega } => (*v_robot, *omega),
             Drive::WheelSpeeds(speeds) => self.wheels.body_velocity(speeds)?,
         };
         check_speed("drive", &[v.x, v.y, w])?;
-        if let Some(Kick::Flat { speed } | Kick::Chip { speed }) = cmd.kick {
+        if let Some(KickRequest::Flat { speed } | KickRequest::Chip { speed }) = cmd.kick {
             check_speed("kick speed", &[speed])?;
         }
         let p = &self.params.robot;
@@ -552,8 +534,12 @@ impl World {
             w + nw * p.command_noise_sigma_angular,
         );
         r.kick = cmd.kick.map(|k| match k {
-            Kick::Flat { speed } => Kick::Flat { speed: speed.clamp(0.0, MAX_KICK_SPEED_M_S) },
-            Kick::Chip { speed } => Kick::Chip { speed: speed.clamp(0.0, MAX_KICK_SPEED_M_S) },
+            KickRequest::Flat { speed } => {
+                KickRequest::Flat { speed: speed.clamp(0.0, MAX_BALL_SPEED_MPS) }
+            }
+            KickRequest::Chip { speed } => {
+                KickRequest::Chip { speed: speed.clamp(0.0, MAX_BALL_SPEED_MPS) }
+            }
         });
         r.dribbler = cmd.dribbler;
         Ok(())
@@ -572,7 +558,7 @@ impl World {
         Ok(())
     }
 
-    /// [`World::step`] for a `dt` already checked.
+    /// [`PhysicsWorld::step`] for a `dt` already checked.
     pub(crate) fn advance(&mut self, dt: f64) {
         self.touches.clear();
         self.kicks.clear();
@@ -644,19 +630,20 @@ impl World {
             // k a_s, k = f/(1 − f), so the slip closes when |v| = f |v₀|.
             let slip = b.velocity - b.roll_velocity;
             let slip_norm = slip.norm();
-            let k = bp.switch_fraction / (1.0 - bp.switch_fraction);
-            let closing = (1.0 + k) * bp.sliding_deceleration * dt;
+            let m = bp.model;
+            let k = m.switch_ratio / (1.0 - m.switch_ratio);
+            let closing = (1.0 + k) * m.sliding_deceleration * dt;
             if slip_norm > closing {
                 let dir = slip / slip_norm;
-                b.velocity -= dir * (bp.sliding_deceleration * dt);
-                b.roll_velocity += dir * (k * bp.sliding_deceleration * dt);
+                b.velocity -= dir * (m.sliding_deceleration * dt);
+                b.roll_velocity += dir * (k * m.sliding_deceleration * dt);
             } else {
                 if slip_norm > 0.0 {
                     // the common velocity where the slip vanishes
                     b.velocity -= slip / (1.0 + k);
                 }
                 let speed = b.velocity.norm();
-                let new_speed = (speed - bp.rolling_deceleration * dt).max(0.0);
+                let new_speed = (speed - m.rolling_deceleration * dt).max(0.0);
                 if speed > 0.0 {
                     b.velocity *= new_speed / speed;
                 }
@@ -836,11 +823,11 @@ impl World {
             {
                 let b = &mut self.ball;
                 match kick {
-                    Kick::Flat { speed } => {
+                    KickRequest::Flat { speed } => {
                         b.velocity = v_point + heading * speed;
                         b.vertical_velocity = 0.0;
                     }
-                    Kick::Chip { speed } => {
+                    KickRequest::Chip { speed } => {
                         b.velocity = v_point + heading * (speed * rp.chip_angle.cos());
                         b.vertical_velocity = speed * rp.chip_angle.sin();
                     }
@@ -895,9 +882,10 @@ fn check_speed(name: &'static str, values: &[f64]) -> Result<(), SimError> {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use smallsize_types::{DefenseAreaShape, FieldFacts};
 
-    fn open_world() -> World {
-        World::new(PhysicsParams::default(), Vec::new(), 1).unwrap()
+    fn open_world() -> PhysicsWorld {
+        PhysicsWorld::new(PhysicsParams::default(), Vec::new(), 1).unwrap()
     }
 
     #[test]
@@ -929,10 +917,10 @@ mod tests {
         w.place_robot(Team::Blue, 0, Point2::new(0.0, 0.0), std::f64::consts::PI).unwrap();
         let u = -2.0;
         let x = p.robot.radius + p.ball.radius - 0.001;
-        w.place_ball(BallState {
+        w.place_ball(BallTruth {
             velocity: Vector2::new(u, 0.0),
             roll_velocity: Vector2::new(u, 0.0),
-            ..BallState::at_rest(Point2::new(x, 0.0))
+            ..BallTruth::at_rest(Point2::new(x, 0.0))
         })
         .unwrap();
         w.resolve_contacts();
@@ -953,7 +941,7 @@ mod tests {
     #[test]
     fn commands_to_absent_robots_are_errors() {
         let mut w = open_world();
-        let err = w.set_command(Team::Yellow, 3, &RobotCommand::stop()).unwrap_err();
+        let err = w.set_command(Team::Yellow, 3, &SimCommand::stop()).unwrap_err();
         assert_eq!(err, SimError::UnknownRobot { team: Team::Yellow, id: 3 });
         assert_eq!(
             w.place_robot(Team::Blue, 16, Point2::origin(), 0.0).unwrap_err(),
@@ -970,16 +958,22 @@ mod tests {
                 (-0.4f64..0.4, -0.4f64..0.4, -3.0f64..3.0, -3.0f64..3.0, -3.2f64..3.2), 2..8),
             ball in (-0.4f64..0.4, -0.4f64..0.4, -6.5f64..6.5, -6.5f64..6.5),
         ) {
-            let walls = FieldGeometry { field_length: 0.6, field_width: 0.6, goal_width: 0.2,
-                boundary_width: 0.05, ..FieldGeometry::division_b() }.walls();
-            let mut w = World::new(PhysicsParams::default(), walls, 7).unwrap();
+            // A 0.6 m square field with small goals (its defense areas and centre circle,
+            // which no wall depends on, shrunk to fit).
+            let walls = field_walls(&FieldGeometry::new(FieldFacts {
+                length_m: 0.6, width_m: 0.6, goal_width_m: 0.2, boundary_width_m: 0.05,
+                center_circle_radius_m: 0.1,
+                defense_area: DefenseAreaShape::Rectangle { depth_m: 0.1, width_m: 0.3 },
+                ..*FieldGeometry::division_b().facts()
+            }).unwrap());
+            let mut w = PhysicsWorld::new(PhysicsParams::default(), walls, 7).unwrap();
             for (k, &(x, y, vx, vy, th)) in bodies.iter().enumerate() {
                 w.place_robot(Team::Blue, k as u8, Point2::new(x, y), th).unwrap();
                 w.robots[k].state.velocity = Vector2::new(vx, vy);
             }
-            w.place_ball(BallState {
+            w.place_ball(BallTruth {
                 velocity: Vector2::new(ball.2, ball.3),
-                ..BallState::at_rest(Point2::new(ball.0, ball.1))
+                ..BallTruth::at_rest(Point2::new(ball.0, ball.1))
             }).unwrap();
             for _ in 0..4 {
                 let before = w.kinetic_energy();
@@ -993,9 +987,9 @@ mod tests {
         #[test]
         fn a_kicked_ball_never_speeds_up(vx in -6.5f64..6.5, vy in -6.5f64..6.5) {
             let mut w = open_world();
-            w.place_ball(BallState {
+            w.place_ball(BallTruth {
                 velocity: Vector2::new(vx, vy),
-                ..BallState::at_rest(Point2::origin())
+                ..BallTruth::at_rest(Point2::origin())
             }).unwrap();
             let mut speed = w.ball.velocity.norm();
             for _ in 0..3000 {
@@ -1012,14 +1006,14 @@ mod tests {
         fn friction_never_adds_energy(vx in -6.5f64..6.5, vy in -6.5f64..6.5,
                                       rx in -6.0f64..6.0, ry in -6.0f64..6.0) {
             let mut w = open_world();
-            w.place_ball(BallState {
+            w.place_ball(BallTruth {
                 velocity: Vector2::new(vx, vy),
                 roll_velocity: Vector2::new(rx, ry),
-                ..BallState::at_rest(Point2::origin())
+                ..BallTruth::at_rest(Point2::origin())
             }).unwrap();
-            let f = w.params.ball.switch_fraction;
+            let f = w.params.ball.model.switch_ratio;
             let k = f / (1.0 - f);
-            let energy = |b: &BallState| b.velocity.norm_squared() + b.roll_velocity.norm_squared() / k;
+            let energy = |b: &BallTruth| b.velocity.norm_squared() + b.roll_velocity.norm_squared() / k;
             let mut e = energy(&w.ball);
             for _ in 0..3000 {
                 w.step(0.001).unwrap();

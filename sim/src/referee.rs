@@ -3,44 +3,14 @@
 //! count, kickoff positions).
 
 use nalgebra::Point2;
-use smallsize_protocol::Team;
+use smallsize_types::{
+    Division, FieldGeometry, GoalSide, MAX_BALL_SPEED_MPS, PLACEMENT_TOLERANCE_M, RefereeCommand,
+    STOP_BALL_DISTANCE_M, STOP_SPEED_LIMIT_MPS, Stage, Team,
+};
 
 use crate::SimError;
-use crate::field::{FieldGeometry, Side};
-use crate::physics::World;
-use crate::robot::MAX_KICK_SPEED_M_S;
-
-/// The part of the match.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Stage {
-    /// First half.
-    FirstHalf,
-    /// Break between the halves.
-    HalfTime,
-    /// Second half.
-    SecondHalf,
-    /// After the final whistle.
-    PostGame,
-}
-
-/// The referee's present command to both teams.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Command {
-    /// Every robot stands still.
-    Halt,
-    /// Robots keep 0.5 m from the ball and move at most 1.5 m/s.
-    Stop,
-    /// The prepared kickoff (or free kick) may be taken.
-    NormalStart,
-    /// Either team may play the ball.
-    ForceStart,
-    /// The team takes positions for its kickoff.
-    PrepareKickoff(Team),
-    /// The team takes a direct free kick at the designated position.
-    DirectFreeKick(Team),
-    /// The team places the ball at the designated position.
-    BallPlacement(Team),
-}
+use crate::field::{ball_out, check_field, free_kick_position, goal_entered, in_defense_box};
+use crate::physics::PhysicsWorld;
 
 /// What a foul was.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,34 +90,36 @@ pub struct Score {
 
 /// Everything the referee tells the teams, in SI.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RefereeState {
-    /// The part of the match.
+pub struct MatchState {
+    /// The part of the match: [`Stage::NormalFirstHalf`], [`Stage::NormalHalfTime`],
+    /// [`Stage::NormalSecondHalf`] or [`Stage::PostGame`] (this referee uses no other).
     pub stage: Stage,
     /// Time left in the stage, s.
     pub stage_time_left: f64,
-    /// The present command.
-    pub command: Command,
+    /// The present command: halt, stop, normal or force start, or a kickoff, direct free
+    /// kick or ball placement for a team (this referee issues no other).
+    pub command: RefereeCommand,
     /// Number of commands issued so far (the wire's `command_counter`).
     pub command_counter: u32,
     /// Simulated time the present command was issued, s.
     pub command_time: f64,
     /// The command that will follow the present one, if the referee knows it.
-    pub next_command: Option<Command>,
+    pub next_command: Option<RefereeCommand>,
     /// Where the ball must be for the coming restart, m, field frame.
     pub designated_position: Option<Point2<f64>>,
     /// Goals so far.
     pub score: Score,
     /// The half the blue team defends.
-    pub blue_side: Side,
+    pub blue_side: GoalSide,
     /// Whether the ball is in play (after a restart was taken or a force start).
     pub ball_in_play: bool,
     /// Every foul flagged so far, oldest first.
     pub fouls: Vec<Foul>,
 }
 
-impl RefereeState {
+impl MatchState {
     /// The half `team` defends.
-    pub fn side_of(&self, team: Team) -> Side {
+    pub fn side_of(&self, team: Team) -> GoalSide {
         match team {
             Team::Blue => self.blue_side,
             Team::Yellow => self.blue_side.opposite(),
@@ -170,11 +142,13 @@ pub struct RefereeConfig {
     pub restart_timeout: f64,
     /// Time a team has to place the ball before the referee places it, s.
     pub placement_timeout: f64,
-    /// Distance within which a placed ball counts as at the designated position, m.
+    /// Distance within which a placed ball counts as at the designated position, m
+    /// (default [`PLACEMENT_TOLERANCE_M`]).
     pub placement_tolerance: f64,
-    /// Distance robots keep from the ball during stop, m (edge to ball centre).
+    /// Distance robots keep from the ball during stop, m (edge to ball centre; default
+    /// [`STOP_BALL_DISTANCE_M`]).
     pub stop_distance: f64,
-    /// Largest robot speed during stop, m/s.
+    /// Largest robot speed during stop, m/s (default [`STOP_SPEED_LIMIT_MPS`]).
     pub stop_max_speed: f64,
     /// Time after a command before its distance and speed rules are checked, s.
     pub grace_period: f64,
@@ -185,7 +159,10 @@ pub struct RefereeConfig {
     /// The team that kicks off the first half (the other kicks off the second).
     pub first_kickoff: Team,
     /// The half the blue team defends in the first half.
-    pub blue_side_first_half: Side,
+    pub blue_side_first_half: GoalSide,
+    /// The division whose robot count applies ([`Division::max_robots`] a team); the
+    /// default is division B.
+    pub division: Division,
 }
 
 impl Default for RefereeConfig {
@@ -197,14 +174,15 @@ impl Default for RefereeConfig {
             prepare_duration: 2.0,
             restart_timeout: 10.0,
             placement_timeout: 15.0,
-            placement_tolerance: 0.15,
-            stop_distance: 0.5,
-            stop_max_speed: 1.5,
+            placement_tolerance: PLACEMENT_TOLERANCE_M,
+            stop_distance: STOP_BALL_DISTANCE_M,
+            stop_max_speed: STOP_SPEED_LIMIT_MPS,
             grace_period: 2.0,
             blue_keeper: 0,
             yellow_keeper: 0,
             first_kickoff: Team::Blue,
-            blue_side_first_half: Side::Negative,
+            blue_side_first_half: GoalSide::NegativeX,
+            division: Division::B,
         }
     }
 }
@@ -257,18 +235,11 @@ struct Restart {
 }
 
 impl Restart {
-    fn command(&self) -> Command {
+    fn command(&self) -> RefereeCommand {
         match self.kind {
-            RestartKind::Kickoff => Command::PrepareKickoff(self.team),
-            RestartKind::FreeKick => Command::DirectFreeKick(self.team),
+            RestartKind::Kickoff => RefereeCommand::PrepareKickoff(self.team),
+            RestartKind::FreeKick => RefereeCommand::DirectFree(self.team),
         }
-    }
-}
-
-fn other(team: Team) -> Team {
-    match team {
-        Team::Blue => Team::Yellow,
-        Team::Yellow => Team::Blue,
     }
 }
 
@@ -284,7 +255,7 @@ const FREE_KICK_INSET_M: f64 = 0.2;
 pub struct AutoReferee {
     config: RefereeConfig,
     field: FieldGeometry,
-    state: RefereeState,
+    state: MatchState,
     restart: Option<Restart>,
     last_touch: Option<(Team, u8)>,
     /// Robots already flagged during the present command (no repeated flags).
@@ -298,7 +269,7 @@ impl AutoReferee {
     /// the first kickoff.
     pub fn new(config: RefereeConfig, field: FieldGeometry) -> Result<Self, SimError> {
         config.validate()?;
-        field.validate()?;
+        check_field(&field)?;
         let restart = Restart {
             kind: RestartKind::Kickoff,
             team: config.first_kickoff,
@@ -307,10 +278,10 @@ impl AutoReferee {
         Ok(AutoReferee {
             config,
             field,
-            state: RefereeState {
-                stage: Stage::FirstHalf,
+            state: MatchState {
+                stage: Stage::NormalFirstHalf,
                 stage_time_left: config.half_duration,
-                command: Command::Stop,
+                command: RefereeCommand::Stop,
                 command_counter: 0,
                 command_time: 0.0,
                 next_command: Some(restart.command()),
@@ -329,7 +300,7 @@ impl AutoReferee {
     }
 
     /// What the referee tells the teams now.
-    pub fn state(&self) -> &RefereeState {
+    pub fn state(&self) -> &MatchState {
         &self.state
     }
 
@@ -338,7 +309,7 @@ impl AutoReferee {
         self.last_touch
     }
 
-    fn issue(&mut self, command: Command, t: f64) {
+    fn issue(&mut self, command: RefereeCommand, t: f64) {
         self.state.command = command;
         self.state.command_counter += 1;
         self.state.command_time = t;
@@ -350,7 +321,7 @@ impl AutoReferee {
         self.state.ball_in_play = false;
         self.state.designated_position = Some(restart.position);
         self.state.next_command = Some(restart.command());
-        self.issue(Command::Stop, t);
+        self.issue(RefereeCommand::Stop, t);
     }
 
     fn flag(&mut self, t: f64, kind: FoulKind) {
@@ -367,7 +338,7 @@ impl AutoReferee {
     /// Looks at the world after a step of `dt` seconds and advances the game. Returns
     /// `Some(p)` when the referee places the ball itself (a placement timed out): the
     /// caller must then put the ball at rest at `p` (m, field frame).
-    pub fn update(&mut self, world: &World, dt: f64) -> Option<Point2<f64>> {
+    pub fn update(&mut self, world: &PhysicsWorld, dt: f64) -> Option<Point2<f64>> {
         let t = world.time();
         if self.state.stage == Stage::PostGame {
             return None;
@@ -375,14 +346,14 @@ impl AutoReferee {
         if let Some(&touch) = world.touches().first() {
             self.last_touch = Some(touch);
         }
-        if self.state.command != Command::Halt {
+        if self.state.command != RefereeCommand::Halt {
             self.state.stage_time_left -= dt;
         }
         if self.state.stage_time_left <= 0.0 {
             self.next_stage(t);
             return None;
         }
-        if self.state.stage == Stage::HalfTime {
+        if self.state.stage == Stage::NormalHalfTime {
             return None;
         }
         self.check_robot_count(world, t);
@@ -397,43 +368,44 @@ impl AutoReferee {
 
     fn next_stage(&mut self, t: f64) {
         match self.state.stage {
-            Stage::FirstHalf => {
-                self.state.stage = Stage::HalfTime;
+            Stage::NormalFirstHalf => {
+                self.state.stage = Stage::NormalHalfTime;
                 self.state.stage_time_left = self.config.half_time_break;
                 self.restart = None;
                 self.state.ball_in_play = false;
                 self.state.designated_position = None;
                 self.state.next_command =
-                    Some(Command::PrepareKickoff(other(self.config.first_kickoff)));
-                self.issue(Command::Stop, t);
+                    Some(RefereeCommand::PrepareKickoff(self.config.first_kickoff.opponent()));
+                self.issue(RefereeCommand::Stop, t);
             }
-            Stage::HalfTime => {
-                self.state.stage = Stage::SecondHalf;
+            Stage::NormalHalfTime => {
+                self.state.stage = Stage::NormalSecondHalf;
                 self.state.stage_time_left = self.config.half_duration;
                 self.state.blue_side = self.state.blue_side.opposite();
                 let restart = Restart {
                     kind: RestartKind::Kickoff,
-                    team: other(self.config.first_kickoff),
+                    team: self.config.first_kickoff.opponent(),
                     position: Point2::origin(),
                 };
                 self.stop_for(restart, t);
             }
-            Stage::SecondHalf | Stage::PostGame => {
+            // The second half, and any stage this referee does not use.
+            _ => {
                 self.state.stage = Stage::PostGame;
                 self.state.stage_time_left = 0.0;
                 self.restart = None;
                 self.state.ball_in_play = false;
                 self.state.next_command = None;
                 self.state.designated_position = None;
-                self.issue(Command::Halt, t);
+                self.issue(RefereeCommand::Halt, t);
             }
         }
     }
 
-    fn check_robot_count(&mut self, world: &World, t: f64) {
+    fn check_robot_count(&mut self, world: &PhysicsWorld, t: f64) {
         for (k, team) in [Team::Blue, Team::Yellow].into_iter().enumerate() {
             let count = world.robots().filter(|r| r.team == team).count();
-            let max = self.field.max_robots_per_team;
+            let max = self.config.division.max_robots();
             let over = count > max;
             if over && !self.too_many[k] {
                 self.flag(t, FoulKind::TooManyRobots { team, count, max });
@@ -442,10 +414,10 @@ impl AutoReferee {
         }
     }
 
-    fn check_ball_speed(&mut self, world: &World, t: f64) {
+    fn check_ball_speed(&mut self, world: &PhysicsWorld, t: f64) {
         let b = world.ball();
         let speed = (b.velocity.norm_squared() + b.vertical_velocity.powi(2)).sqrt();
-        let fast = speed > MAX_KICK_SPEED_M_S + 0.05;
+        let fast = speed > MAX_BALL_SPEED_MPS + 0.05;
         if fast && !self.ball_too_fast {
             self.flag(t, FoulKind::BallTooFast { speed });
         }
@@ -453,22 +425,24 @@ impl AutoReferee {
     }
 
     /// Stop distance and speed, and kickoff positions, after the grace period.
-    fn check_stop_rules(&mut self, world: &World, t: f64) {
+    fn check_stop_rules(&mut self, world: &PhysicsWorld, t: f64) {
         if self.state.ball_in_play || t - self.state.command_time < self.config.grace_period {
             return;
         }
         let exempt = match self.state.command {
-            Command::Stop => None,
-            Command::BallPlacement(team)
-            | Command::DirectFreeKick(team)
-            | Command::PrepareKickoff(team) => Some(team),
-            Command::NormalStart if !self.state.ball_in_play => self.restart.map(|r| r.team),
+            RefereeCommand::Stop => None,
+            RefereeCommand::BallPlacement(team)
+            | RefereeCommand::DirectFree(team)
+            | RefereeCommand::PrepareKickoff(team) => Some(team),
+            RefereeCommand::NormalStart if !self.state.ball_in_play => self.restart.map(|r| r.team),
             _ => return,
         };
         let rp = world.params().robot;
         let ball = world.ball().position;
-        let kickoff =
-            matches!(self.state.command, Command::PrepareKickoff(_) | Command::NormalStart);
+        let kickoff = matches!(
+            self.state.command,
+            RefereeCommand::PrepareKickoff(_) | RefereeCommand::NormalStart
+        );
         let robots: Vec<_> = world.robots().copied().collect();
         for r in robots {
             if Some(r.team) != exempt {
@@ -478,7 +452,7 @@ impl AutoReferee {
                     self.flag_once(t, r.team, r.id, 0, kind);
                 }
             }
-            if self.state.command == Command::Stop {
+            if self.state.command == RefereeCommand::Stop {
                 let speed = r.velocity.norm();
                 if speed > self.config.stop_max_speed {
                     let kind = FoulKind::StopSpeed { team: r.team, id: r.id, speed };
@@ -487,7 +461,7 @@ impl AutoReferee {
             }
             if kickoff {
                 let own = self.state.side_of(r.team).sign() * r.position.x >= -rp.radius;
-                let in_circle = r.position.coords.norm() < self.field.center_circle_radius;
+                let in_circle = r.position.coords.norm() < self.field.center_circle_radius();
                 let legal =
                     if Some(r.team) == exempt { own || in_circle } else { own && !in_circle };
                 if !legal {
@@ -499,7 +473,7 @@ impl AutoReferee {
     }
 
     /// Moves through stop → placement → restart → in play.
-    fn advance_restart(&mut self, world: &World, t: f64) -> Option<Point2<f64>> {
+    fn advance_restart(&mut self, world: &PhysicsWorld, t: f64) -> Option<Point2<f64>> {
         let since = t - self.state.command_time;
         let ball = world.ball();
         let restart = self.restart?;
@@ -508,20 +482,20 @@ impl AutoReferee {
             && !ball.is_airborne()
             && world.ball_holder().is_none();
         match self.state.command {
-            Command::Stop if since >= self.config.stop_duration => {
+            RefereeCommand::Stop if since >= self.config.stop_duration => {
                 if placed {
                     self.state.next_command = match restart.kind {
-                        RestartKind::Kickoff => Some(Command::NormalStart),
+                        RestartKind::Kickoff => Some(RefereeCommand::NormalStart),
                         RestartKind::FreeKick => None,
                     };
                     self.issue(restart.command(), t);
                 } else {
-                    self.state.next_command = Some(Command::Stop);
-                    self.issue(Command::BallPlacement(restart.team), t);
+                    self.state.next_command = Some(RefereeCommand::Stop);
+                    self.issue(RefereeCommand::BallPlacement(restart.team), t);
                 }
                 None
             }
-            Command::BallPlacement(_) => {
+            RefereeCommand::BallPlacement(_) => {
                 if placed && since >= 0.5 {
                     self.stop_for(restart, t);
                     None
@@ -532,19 +506,21 @@ impl AutoReferee {
                     None
                 }
             }
-            Command::PrepareKickoff(_) if since >= self.config.prepare_duration => {
+            RefereeCommand::PrepareKickoff(_) if since >= self.config.prepare_duration => {
                 self.state.next_command = None;
-                self.issue(Command::NormalStart, t);
+                self.issue(RefereeCommand::NormalStart, t);
                 None
             }
-            Command::NormalStart | Command::DirectFreeKick(_) if !self.state.ball_in_play => {
+            RefereeCommand::NormalStart | RefereeCommand::DirectFree(_)
+                if !self.state.ball_in_play =>
+            {
                 if (ball.position - restart.position).norm() > IN_PLAY_DISTANCE_M {
                     self.state.ball_in_play = true;
                     self.state.designated_position = None;
                 } else if since >= self.config.restart_timeout {
                     self.state.ball_in_play = true;
                     self.state.designated_position = None;
-                    self.issue(Command::ForceStart, t);
+                    self.issue(RefereeCommand::ForceStart, t);
                 }
                 None
             }
@@ -553,10 +529,10 @@ impl AutoReferee {
     }
 
     /// Goals, ball out of the field and defense-area fouls while the ball is in play.
-    fn check_play(&mut self, world: &World, t: f64) {
+    fn check_play(&mut self, world: &PhysicsWorld, t: f64) {
         let b = world.ball();
         let r = world.params().ball.radius;
-        if let Some(side) = self.field.goal_entered(b.position, r) {
+        if let Some(side) = goal_entered(&self.field, b.position, r) {
             let conceding =
                 if self.state.side_of(Team::Blue) == side { Team::Blue } else { Team::Yellow };
             match conceding {
@@ -568,18 +544,19 @@ impl AutoReferee {
             self.stop_for(restart, t);
             return;
         }
-        if self.field.ball_out(b.position, r) {
-            let team = self.last_touch.map_or(other(self.config.first_kickoff), |(t, _)| other(t));
-            let position = self.field.free_kick_position(b.position, FREE_KICK_INSET_M);
+        if ball_out(&self.field, b.position, r) {
+            let team =
+                self.last_touch.map_or(self.config.first_kickoff.opponent(), |(t, _)| t.opponent());
+            let position = free_kick_position(&self.field, b.position, FREE_KICK_INSET_M);
             self.stop_for(Restart { kind: RestartKind::FreeKick, team, position }, t);
             return;
         }
         for &(team, id) in world.touches() {
             let Some(robot) = world.robot(team, id) else { continue };
             let own = self.state.side_of(team);
-            let kind = if self.field.in_defense_area(own.opposite(), robot.position, 0.0) {
+            let kind = if in_defense_box(&self.field, own.opposite(), robot.position, 0.0) {
                 FoulKind::AttackerInDefenseArea { team, id }
-            } else if self.field.in_defense_area(own, robot.position, 0.0)
+            } else if in_defense_box(&self.field, own, robot.position, 0.0)
                 && id != self.keeper(team)
             {
                 FoulKind::DefenderInDefenseArea { team, id }
@@ -587,8 +564,11 @@ impl AutoReferee {
                 continue;
             };
             self.flag(t, kind);
-            let position = self.field.free_kick_position(b.position, FREE_KICK_INSET_M);
-            self.stop_for(Restart { kind: RestartKind::FreeKick, team: other(team), position }, t);
+            let position = free_kick_position(&self.field, b.position, FREE_KICK_INSET_M);
+            self.stop_for(
+                Restart { kind: RestartKind::FreeKick, team: team.opponent(), position },
+                t,
+            );
             return;
         }
     }

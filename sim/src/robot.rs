@@ -3,12 +3,11 @@
 use std::f64::consts::PI;
 
 use nalgebra::{Cholesky, Matrix3, Point2, Rotation2, Vector2, Vector3};
-use smallsize_protocol::Team;
+use smallsize_types::{
+    ROBOT_MAX_HEIGHT_M, ROBOT_RADIUS_M, Team, WHEEL_RADIUS_M, Wheel, wrap_angle,
+};
 
 use crate::SimError;
-
-/// The largest kick speed the rules allow, m/s.
-pub const MAX_KICK_SPEED_M_S: f64 = 6.5;
 
 /// Physical and drive parameters of every robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,9 +43,9 @@ pub struct RobotParams {
 impl Default for RobotParams {
     fn default() -> Self {
         RobotParams {
-            radius: 0.09,
+            radius: ROBOT_RADIUS_M,
             front_distance: 0.075,
-            height: 0.15,
+            height: ROBOT_MAX_HEIGHT_M,
             mass: 2.5,
             max_speed: 3.0,
             max_acceleration: 4.0,
@@ -112,15 +111,6 @@ impl RobotParams {
     }
 }
 
-/// One omni wheel: where it sits and which way it pushes, in the robot frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wheel {
-    /// Contact point, m, robot frame (`x` forward through the dribbler, `y` left).
-    pub position: Point2<f64>,
-    /// Unit drive direction of positive wheel speed, robot frame.
-    pub direction: Vector2<f64>,
-}
-
 /// The wheels of a robot, mapping body velocities to wheel speeds and back.
 ///
 /// Wheel `n` turns at `ω_n = d_n · (v + ω ẑ × p_n) / r_w` rad/s: the component of the
@@ -132,7 +122,9 @@ pub struct WheelGeometry {
 }
 
 impl WheelGeometry {
-    /// Builds the geometry from its wheels and the wheel radius `wheel_radius` (m).
+    /// Builds the geometry from its wheels (contact point and drive direction of positive
+    /// wheel speed, robot frame: `x` forward through the dribbler, `y` left) and the wheel
+    /// radius `wheel_radius` (m).
     pub fn new(wheels: &[Wheel], wheel_radius: f64) -> Result<Self, SimError> {
         if !(wheel_radius.is_finite() && wheel_radius > 0.0) {
             return Err(SimError::OutOfRange {
@@ -144,7 +136,7 @@ impl WheelGeometry {
         let rows: Vec<[f64; 3]> = wheels
             .iter()
             .map(|w| {
-                let d = w.direction;
+                let d = w.drive_direction();
                 let p = w.position;
                 // ω_n r_w = d·v + ω (p_x d_y − p_y d_x)
                 [d.x / wheel_radius, d.y / wheel_radius, (p.x * d.y - p.y * d.x) / wheel_radius]
@@ -177,21 +169,16 @@ impl WheelGeometry {
         wheel_base: f64,
         wheel_radius: f64,
     ) -> Result<Self, SimError> {
-        let wheels: Vec<Wheel> = angles
-            .iter()
-            .map(|&a| Wheel {
-                position: Point2::new(wheel_base * a.cos(), wheel_base * a.sin()),
-                direction: Vector2::new(-a.sin(), a.cos()),
-            })
-            .collect();
+        let wheels: Vec<Wheel> = angles.iter().map(|&a| Wheel::tangential(a, wheel_base)).collect();
         WheelGeometry::new(&wheels, wheel_radius)
     }
 
-    /// The thesis robot: wheels at 21.46°, 158.54°, 222.48° and 317.56° (thesis §6.2),
-    /// 0.08 m from the centre, 0.025 m wheel radius.
+    /// The thesis robot: [`Wheel::thesis`] (drive angles 21.46°, 158.54°, 222.48° and
+    /// 317.56° read as thesis (6.5), contacts `WHEEL_CONTACT_RADIUS_M` = 0.08 m from the
+    /// centre) with [`WHEEL_RADIUS_M`] (0.027 m) wheels.
     pub fn thesis() -> Self {
-        let angles = [21.46f64, 158.54, 222.48, 317.56].map(f64::to_radians);
-        WheelGeometry::tangential(&angles, 0.08, 0.025).expect("four spread wheels are regular")
+        WheelGeometry::new(&Wheel::thesis(), WHEEL_RADIUS_M)
+            .expect("four spread wheels are regular")
     }
 
     /// Number of wheels.
@@ -248,13 +235,15 @@ pub enum Drive {
 
 /// A kick request; the kicker fires when the ball touches the dribbler face.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Kick {
-    /// Flat kick along the robot's heading at `speed` m/s (capped at 6.5).
+pub enum KickRequest {
+    /// Flat kick along the robot's heading at `speed` m/s (capped at
+    /// [`smallsize_types::MAX_BALL_SPEED_MPS`], 6.5).
     Flat {
         /// Ball speed relative to the robot, m/s.
         speed: f64,
     },
-    /// Chip kick at the robot's chip angle, total speed `speed` m/s (capped at 6.5).
+    /// Chip kick at the robot's chip angle, total speed `speed` m/s (capped at
+    /// [`smallsize_types::MAX_BALL_SPEED_MPS`], 6.5).
     Chip {
         /// Ball speed relative to the robot, m/s.
         speed: f64,
@@ -273,19 +262,19 @@ pub enum Dribbler {
 
 /// Everything one robot is told in one command. It holds until the next command.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RobotCommand {
+pub struct SimCommand {
     /// The motion.
     pub drive: Drive,
     /// An armed kick, or `None`.
-    pub kick: Option<Kick>,
+    pub kick: Option<KickRequest>,
     /// The dribbler.
     pub dribbler: Dribbler,
 }
 
-impl RobotCommand {
+impl SimCommand {
     /// A command to stand still with kicker and dribbler off.
     pub fn stop() -> Self {
-        RobotCommand {
+        SimCommand {
             drive: Drive::BodyVelocity { v_robot: Vector2::zeros(), omega: 0.0 },
             kick: None,
             dribbler: Dribbler::Off,
@@ -294,13 +283,13 @@ impl RobotCommand {
 
     /// A body-velocity command (m/s robot frame, rad/s) with kicker and dribbler off.
     pub fn velocity(v_robot: Vector2<f64>, omega: f64) -> Self {
-        RobotCommand { drive: Drive::BodyVelocity { v_robot, omega }, ..RobotCommand::stop() }
+        SimCommand { drive: Drive::BodyVelocity { v_robot, omega }, ..SimCommand::stop() }
     }
 }
 
 /// The true state of one robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RobotState {
+pub struct RobotTruth {
     /// The robot's team.
     pub team: Team,
     /// Robot id within the team, 0…15.
@@ -315,7 +304,7 @@ pub struct RobotState {
     pub angular_velocity: f64,
 }
 
-impl RobotState {
+impl RobotTruth {
     /// The robot's velocity in its own frame, m/s.
     pub fn velocity_robot(&self) -> Vector2<f64> {
         Rotation2::new(-self.orientation) * self.velocity
@@ -325,19 +314,19 @@ impl RobotState {
 /// A robot inside the physics: its state plus the drive's hidden state.
 #[derive(Debug, Clone)]
 pub(crate) struct Robot {
-    pub state: RobotState,
+    pub state: RobotTruth,
     /// Commanded body velocity with its noise, m/s robot frame, and rad/s.
     pub target: (Vector2<f64>, f64),
     /// The actuator lag's output, m/s robot frame, and rad/s.
     pub lagged: (Vector2<f64>, f64),
-    pub kick: Option<Kick>,
+    pub kick: Option<KickRequest>,
     pub dribbler: Dribbler,
     /// Time until the kicker is charged, s.
     pub cooldown: f64,
 }
 
 impl Robot {
-    pub fn new(state: RobotState) -> Self {
+    pub fn new(state: RobotTruth) -> Self {
         Robot {
             state,
             target: (Vector2::zeros(), 0.0),
@@ -384,24 +373,15 @@ pub(crate) fn lag_alpha(p: &RobotParams, dt: f64) -> f64 {
     if p.lag_time_constant > 0.0 { 1.0 - (-dt / p.lag_time_constant).exp() } else { 1.0 }
 }
 
-/// Wraps an angle to `(−π, π]`.
-pub fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::TAU;
-    let mut r = a.rem_euclid(TAU);
-    if r > PI {
-        r -= TAU;
-    }
-    r
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use smallsize_types::WHEEL_CONTACT_RADIUS_M;
 
     #[test]
     fn collinear_wheels_are_singular() {
-        let w = Wheel { position: Point2::new(0.0, 0.08), direction: Vector2::new(1.0, 0.0) };
+        let w = Wheel { position: Point2::new(0.0, 0.08), drive_angle: 0.0 };
         let err = WheelGeometry::new(&[w, w, w], 0.025).unwrap_err();
         assert!(matches!(err, SimError::SingularWheelGeometry { .. }));
     }
@@ -420,7 +400,7 @@ mod tests {
         let g = WheelGeometry::thesis();
         for w in g.wheel_speeds(Vector2::zeros(), 2.0) {
             // ω_n = R ω / r_w
-            assert!((w - 0.08 * 2.0 / 0.025).abs() < 1e-12);
+            assert!((w - WHEEL_CONTACT_RADIUS_M * 2.0 / WHEEL_RADIUS_M).abs() < 1e-12);
         }
     }
 
@@ -448,7 +428,7 @@ mod tests {
             vx in -10.0f64..10.0, vy in -10.0f64..10.0, w in -50.0f64..50.0
         ) {
             let p = RobotParams::default();
-            let mut r = Robot::new(RobotState {
+            let mut r = Robot::new(RobotTruth {
                 team: Team::Blue, id: 0, position: Point2::origin(), orientation: 0.3,
                 velocity: Vector2::zeros(), angular_velocity: 0.0,
             });

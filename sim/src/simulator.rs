@@ -1,19 +1,20 @@
 //! The whole simulator: physics, vision and referee stepped together at a fixed `dt`.
 
 use nalgebra::Point2;
-use smallsize_protocol::{Team, VisionFrame};
+use smallsize_protocol::{RefereeState, TeamInfo, VisionFrame, VisionGeometry};
+use smallsize_types::{Division, FieldGeometry, GoalSide, Team};
 
 use crate::SimError;
-use crate::field::{FieldGeometry, Side};
-use crate::physics::{BallState, PhysicsParams, World};
-use crate::referee::{AutoReferee, RefereeConfig, RefereeState};
-use crate::robot::{RobotCommand, WheelGeometry};
+use crate::physics::{BallTruth, PhysicsParams, PhysicsWorld};
+use crate::referee::{AutoReferee, MatchState, RefereeConfig};
+use crate::robot::{SimCommand, WheelGeometry};
 use crate::vision::{VisionConfig, VisionEmulator};
 
 /// Everything that configures a [`Simulator`].
 #[derive(Debug, Clone)]
 pub struct SimConfig {
-    /// The field.
+    /// The field (its walls, goals and defense areas; the robot count per team is the
+    /// referee's [`RefereeConfig::division`]).
     pub field: FieldGeometry,
     /// Physical parameters of robots and ball.
     pub physics: PhysicsParams,
@@ -30,25 +31,25 @@ pub struct SimConfig {
 impl SimConfig {
     /// Division A (12 × 9 m, 11 robots a team) with 2 × 2 cameras at 60 Hz.
     pub fn division_a() -> Self {
-        let field = FieldGeometry::division_a();
+        let field = Division::A.field();
         let vision = VisionConfig::grid(&field, 2, 2).expect("preset field is valid");
-        SimConfig::with(field, vision)
+        SimConfig::with(Division::A, field, vision)
     }
 
     /// Division B (9 × 6 m, 6 robots a team) with 2 × 1 cameras at 60 Hz.
     pub fn division_b() -> Self {
-        let field = FieldGeometry::division_b();
+        let field = Division::B.field();
         let vision = VisionConfig::grid(&field, 2, 1).expect("preset field is valid");
-        SimConfig::with(field, vision)
+        SimConfig::with(Division::B, field, vision)
     }
 
-    fn with(field: FieldGeometry, vision: VisionConfig) -> Self {
+    fn with(division: Division, field: FieldGeometry, vision: VisionConfig) -> Self {
         SimConfig {
             field,
             physics: PhysicsParams::default(),
             wheels: WheelGeometry::thesis(),
             vision,
-            referee: RefereeConfig::default(),
+            referee: RefereeConfig { division, ..RefereeConfig::default() },
             dt: 0.001,
         }
     }
@@ -76,39 +77,41 @@ pub enum Teleport {
         id: u8,
     },
     /// Replace the ball's state.
-    Ball(BallState),
+    Ball(BallTruth),
 }
 
 /// Kickoff formation: `count` robot positions (m, field frame) in the half `side`,
 /// outside the centre circle, rows spread across the field.
-pub fn formation(field: &FieldGeometry, side: Side, count: usize) -> Vec<Point2<f64>> {
+pub fn formation(field: &FieldGeometry, side: GoalSide, count: usize) -> Vec<Point2<f64>> {
     let s = side.sign();
     let mut out = Vec::with_capacity(count);
     if count == 0 {
         return out;
     }
+    let half_length = field.length() / 2.0;
     // The keeper in front of its goal, the others in columns of up to four.
-    out.push(Point2::new(s * (field.half_length() - 0.3), 0.0));
+    out.push(Point2::new(s * (half_length - 0.3), 0.0));
     let columns = (count - 1).div_ceil(4).max(1);
-    let depth = field.half_length() - field.defense_area_depth - 0.4;
+    let depth = half_length - field.defense_depth() - 0.4;
     for k in 0..count - 1 {
         let (c, r) = (k / 4, k % 4);
         let in_column = (count - 1 - c * 4).min(4);
-        let x = s * (field.center_circle_radius + 0.3 + depth * (c as f64 + 0.5) / columns as f64);
-        let y = field.field_width * ((r as f64 + 0.5) / in_column as f64 - 0.5) * 0.8;
+        let x =
+            s * (field.center_circle_radius() + 0.3 + depth * (c as f64 + 0.5) / columns as f64);
+        let y = field.width() * ((r as f64 + 0.5) / in_column as f64 - 0.5) * 0.8;
         out.push(Point2::new(x.clamp(-depth - 0.6, depth + 0.6), y));
     }
     out
 }
 
-/// The simulator: a [`World`], a [`VisionEmulator`] and an [`AutoReferee`], stepped
+/// The simulator: a [`PhysicsWorld`], a [`VisionEmulator`] and an [`AutoReferee`], stepped
 /// together at a fixed `dt`. Everything random is drawn from generators seeded with the
 /// seed given to [`Simulator::new`]: the same seed, configuration and commands give the
 /// same match.
 #[derive(Debug, Clone)]
 pub struct Simulator {
     config: SimConfig,
-    world: World,
+    world: PhysicsWorld,
     vision: VisionEmulator,
     referee: AutoReferee,
 }
@@ -126,7 +129,7 @@ impl Simulator {
                 expected: "0 < dt ≤ 0.02 s",
             });
         }
-        let mut world = World::for_field(config.physics, &config.field, seed)?;
+        let mut world = PhysicsWorld::for_field(config.physics, &config.field, seed)?;
         world.set_wheel_geometry(config.wheels.clone());
         let vision = VisionEmulator::new(config.vision.clone(), seed ^ VISION_STREAM)?;
         let referee = AutoReferee::new(config.referee, config.field)?;
@@ -150,7 +153,7 @@ impl Simulator {
         let mut sim = Simulator::new(config, seed)?;
         for team in [Team::Blue, Team::Yellow] {
             let side = sim.referee.state().side_of(team);
-            let facing = if side == Side::Negative { 0.0 } else { std::f64::consts::PI };
+            let facing = if side == GoalSide::NegativeX { 0.0 } else { std::f64::consts::PI };
             for (id, p) in
                 formation(&sim.config.field, side, robots_per_team).into_iter().enumerate()
             {
@@ -176,17 +179,57 @@ impl Simulator {
     }
 
     /// The true world (ground truth for tests and logs).
-    pub fn world(&self) -> &World {
+    pub fn world(&self) -> &PhysicsWorld {
         &self.world
     }
 
-    /// What the referee says now.
-    pub fn referee(&self) -> &RefereeState {
+    /// The referee's state as the game controller would send it (SI view of the
+    /// `Referee` message; `smallsize-protocol` encodes it).
+    pub fn referee_message(&self) -> RefereeState {
+        let r = self.referee();
+        let keepers = self.config().referee;
+        RefereeState {
+            source_identifier: Some("smallsize-sim".into()),
+            packet_timestamp: self.time(),
+            stage: r.stage,
+            stage_time_left: Some(r.stage_time_left),
+            command: r.command,
+            command_counter: r.command_counter,
+            command_timestamp: r.command_time,
+            yellow: TeamInfo {
+                name: "smallsize yellow".into(),
+                score: r.score.yellow,
+                goalkeeper: u32::from(keepers.yellow_keeper),
+                ..TeamInfo::default()
+            },
+            blue: TeamInfo {
+                name: "smallsize blue".into(),
+                score: r.score.blue,
+                goalkeeper: u32::from(keepers.blue_keeper),
+                ..TeamInfo::default()
+            },
+            designated_position: r.designated_position,
+            blue_team_on_positive_half: Some(r.blue_side == GoalSide::PositiveX),
+            next_command: r.next_command,
+            game_events: Vec::new(),
+            current_action_time_remaining: None,
+            status_message: None,
+        }
+    }
+
+    /// The field as the vision geometry packet describes it (SI; `smallsize-protocol`
+    /// encodes it for the wire).
+    pub fn geometry_message(&self) -> VisionGeometry {
+        VisionGeometry::from_field(&self.config().field)
+    }
+
+    /// What the referee says now: its state of the match.
+    pub fn referee(&self) -> &MatchState {
         self.referee.state()
     }
 
     /// Sends a command to a robot; it holds until the next one.
-    pub fn set_command(&mut self, team: Team, id: u8, cmd: &RobotCommand) -> Result<(), SimError> {
+    pub fn set_command(&mut self, team: Team, id: u8, cmd: &SimCommand) -> Result<(), SimError> {
         self.world.set_command(team, id, cmd)
     }
 
@@ -211,7 +254,7 @@ impl Simulator {
         self.world.advance(dt);
         if let Some(p) = self.referee.update(&self.world, dt) {
             self.world
-                .place_ball(BallState::at_rest(p))
+                .place_ball(BallTruth::at_rest(p))
                 .expect("the referee places the ball at a finite point");
         }
         let mut frames = Vec::new();

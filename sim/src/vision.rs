@@ -8,11 +8,11 @@ use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
 use smallsize_protocol::{BallObservation, RobotObservation, VisionFrame};
+use smallsize_types::{FieldGeometry, wrap_angle};
 
 use crate::SimError;
-use crate::field::FieldGeometry;
-use crate::physics::World;
-use crate::robot::wrap_angle;
+use crate::field::check_field;
+use crate::physics::PhysicsWorld;
 
 /// One overhead camera.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,12 +73,14 @@ impl VisionConfig {
     /// and boundary grown by 0.2 m of overlap; 60 Hz, σ = 1.5 mm and 0.01 rad, 8 frames
     /// of latency, no drops, occlusion modelled.
     pub fn grid(field: &FieldGeometry, columns: u32, rows: u32) -> Result<Self, SimError> {
-        field.validate()?;
+        check_field(field)?;
         if columns == 0 || rows == 0 {
             return Err(SimError::NoCamera);
         }
-        let (hx, hy) =
-            (field.half_length() + field.boundary_width, field.half_width() + field.boundary_width);
+        let (hx, hy) = (
+            field.length() / 2.0 + field.boundary_width(),
+            field.width() / 2.0 + field.boundary_width(),
+        );
         let (w, h) = (2.0 * hx / columns as f64, 2.0 * hy / rows as f64);
         let overlap = 0.2;
         let mut cameras = Vec::new();
@@ -157,7 +159,7 @@ impl VisionConfig {
     }
 }
 
-/// Produces camera frames from a [`World`]: call [`VisionEmulator::update`] after every
+/// Produces camera frames from a [`PhysicsWorld`]: call [`VisionEmulator::update`] after every
 /// physics step.
 ///
 /// Every camera captures at `t = k / f` (on the first physics step at or after it; the
@@ -195,7 +197,7 @@ impl VisionEmulator {
 
     /// Captures if a frame is due at the world's present time and appends every frame
     /// whose delivery time has come to `out`, in capture order, cameras by index.
-    pub fn update(&mut self, world: &World, out: &mut Vec<VisionFrame>) {
+    pub fn update(&mut self, world: &PhysicsWorld, out: &mut Vec<VisionFrame>) {
         let t = world.time();
         let period = self.config.frame_period();
         // A frame k is due at k·period; half a microsecond of slack absorbs rounding of t.
@@ -215,7 +217,7 @@ impl VisionEmulator {
         }
     }
 
-    fn capture(&mut self, world: &World, t: f64) {
+    fn capture(&mut self, world: &PhysicsWorld, t: f64) {
         let release = t + self.config.latency_frames as f64 * self.config.frame_period();
         let bp = world.params().ball;
         let ball = world.ball();
@@ -274,7 +276,7 @@ impl VisionEmulator {
     }
 
     /// Whether a robot blocks the camera's ray to the ball centre.
-    fn hidden(&self, world: &World, cam: &Camera) -> bool {
+    fn hidden(&self, world: &PhysicsWorld, cam: &Camera) -> bool {
         if self.config.occlusion == Occlusion::Off {
             return false;
         }
@@ -297,17 +299,17 @@ impl VisionEmulator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::{BallState, PhysicsParams};
-    use smallsize_protocol::Team;
+    use crate::physics::{BallTruth, PhysicsParams};
+    use smallsize_types::Team;
 
     #[test]
     fn a_robot_between_ball_and_camera_hides_the_ball() {
         let field = FieldGeometry::division_b();
         let mut cfg = VisionConfig::grid(&field, 1, 1).unwrap();
         cfg.latency_frames = 0;
-        let mut w = World::for_field(PhysicsParams::default(), &field, 0).unwrap();
+        let mut w = PhysicsWorld::for_field(PhysicsParams::default(), &field, 0).unwrap();
         // Camera over the origin at 4 m; ball at 2 m, a robot 0.12 m toward the camera.
-        w.place_ball(BallState::at_rest(Point2::new(2.0, 0.0))).unwrap();
+        w.place_ball(BallTruth::at_rest(Point2::new(2.0, 0.0))).unwrap();
         w.place_robot(Team::Blue, 1, Point2::new(1.88, 0.0), 0.0).unwrap();
         let mut v = VisionEmulator::new(cfg.clone(), 0).unwrap();
         let mut out = Vec::new();

@@ -3,22 +3,23 @@
 
 use nalgebra::{Point2, Rotation2, Vector2};
 use proptest::prelude::*;
-use smallsize_protocol::Team;
 use smallsize_sim::{
-    BallParams, BallState, Drive, FieldGeometry, GRAVITY_M_S2, Kick, MAX_KICK_SPEED_M_S,
-    PhysicsParams, RobotCommand, World,
+    BallParams, BallTruth, Drive, KickRequest, PhysicsParams, PhysicsWorld, SimCommand,
+};
+use smallsize_types::{
+    BallModel, FieldGeometry, GRAVITY_M_S2, GoalSide, MAX_BALL_SPEED_MPS, Team, wrap_angle,
 };
 
 const DT: f64 = 0.001;
 
-fn open_world(params: PhysicsParams) -> World {
-    World::new(params, Vec::new(), 3).unwrap()
+fn open_world(params: PhysicsParams) -> PhysicsWorld {
+    PhysicsWorld::new(params, Vec::new(), 3).unwrap()
 }
 
 /// Rolls a ball from the origin at `v0` until it stops; returns (distance, time).
 fn roll_out(params: PhysicsParams, v0: Vector2<f64>) -> (f64, f64) {
     let mut w = open_world(params);
-    w.place_ball(BallState { velocity: v0, ..BallState::at_rest(Point2::origin()) }).unwrap();
+    w.place_ball(BallTruth { velocity: v0, ..BallTruth::at_rest(Point2::origin()) }).unwrap();
     while w.ball().velocity.norm() > 0.0 {
         w.step(DT).unwrap();
         assert!(w.time() < 60.0);
@@ -33,16 +34,14 @@ proptest! {
     /// `v0(1−f)/a_s + f v0/a_r`, within 2 %, for SSL-like parameter ranges.
     #[test]
     fn ball_travel_matches_the_closed_form(
-        v0 in 0.3f64..MAX_KICK_SPEED_M_S,
+        v0 in 0.3f64..MAX_BALL_SPEED_MPS,
         angle in -3.1f64..3.1,
         a_slide in 2.0f64..5.0,
         a_roll in 0.2f64..0.6,
         f in 0.55f64..0.75,
     ) {
         let ball = BallParams {
-            sliding_deceleration: a_slide,
-            rolling_deceleration: a_roll,
-            switch_fraction: f,
+            model: BallModel { sliding_deceleration: a_slide, rolling_deceleration: a_roll, switch_ratio: f },
             ..BallParams::default()
         };
         let params = PhysicsParams { ball, ..PhysicsParams::default() };
@@ -53,7 +52,7 @@ proptest! {
         let t_ref = v0 * (1.0 - f) / a_slide + f * v0 / a_roll;
         prop_assert!((d - d_ref).abs() <= 0.02 * d_ref, "distance {d} vs {d_ref}");
         prop_assert!((t - t_ref).abs() <= 0.02 * t_ref, "time {t} vs {t_ref}");
-        prop_assert!((ball.travel_distance(v0) - d_ref).abs() < 1e-9 * d_ref);
+        prop_assert!((ball.model.travel_distance(v0) - d_ref).abs() < 1e-9 * d_ref);
     }
 }
 
@@ -62,19 +61,19 @@ fn the_switch_to_rolling_happens_at_f_times_the_kick_speed() {
     let params = PhysicsParams::default();
     let mut w = open_world(params);
     let v0 = 5.0;
-    w.place_ball(BallState {
+    w.place_ball(BallTruth {
         velocity: Vector2::new(v0, 0.0),
-        ..BallState::at_rest(Point2::origin())
+        ..BallTruth::at_rest(Point2::origin())
     })
     .unwrap();
     while (w.ball().velocity - w.ball().roll_velocity).norm() > 0.0 {
         w.step(DT).unwrap();
     }
-    let f = params.ball.switch_fraction;
+    let f = params.ball.model.switch_ratio;
     let v = w.ball().velocity.norm();
     assert!((v - f * v0).abs() < 0.01 * v0, "rolls from {v}, expected {}", f * v0);
     // time of the sliding phase: v0(1 − f)/a_s
-    let t_ref = v0 * (1.0 - f) / params.ball.sliding_deceleration;
+    let t_ref = v0 * (1.0 - f) / params.ball.model.sliding_deceleration;
     assert!((w.time() - t_ref).abs() < 2.0 * DT);
 }
 
@@ -89,12 +88,12 @@ fn a_flat_kick_travels_the_closed_form_distance() {
         w.place_robot(Team::Blue, 3, Point2::origin(), heading).unwrap();
         let dir = Vector2::new(heading.cos(), heading.sin());
         let start = Point2::origin() + dir * (params.robot.front_distance + params.ball.radius);
-        w.place_ball(BallState::at_rest(start)).unwrap();
-        let cmd = RobotCommand { kick: Some(Kick::Flat { speed }), ..RobotCommand::stop() };
+        w.place_ball(BallTruth::at_rest(start)).unwrap();
+        let cmd = SimCommand { kick: Some(KickRequest::Flat { speed }), ..SimCommand::stop() };
         w.set_command(Team::Blue, 3, &cmd).unwrap();
         w.step(DT).unwrap();
         assert_eq!(w.kicks().len(), 1);
-        let v0 = speed.min(MAX_KICK_SPEED_M_S);
+        let v0 = speed.min(MAX_BALL_SPEED_MPS);
         let v = w.ball().velocity;
         assert!(
             (v.norm() - v0).abs() < 1e-3 && (v.normalize() - dir).norm() < 1e-3,
@@ -105,7 +104,7 @@ fn a_flat_kick_travels_the_closed_form_distance() {
             w.step(DT).unwrap();
         }
         let d = (w.ball().position - kicked_at).norm();
-        let d_ref = params.ball.travel_distance(v0);
+        let d_ref = params.ball.model.travel_distance(v0);
         assert!((d - d_ref).abs() < 0.02 * d_ref, "{speed}: {d} vs {d_ref}");
     }
 }
@@ -119,9 +118,9 @@ fn a_chip_flies_the_ballistic_range_over_a_robot() {
     w.place_robot(Team::Yellow, 0, Point2::origin(), 0.0).unwrap();
     w.place_robot(Team::Blue, 5, Point2::new(1.0, 0.0), 0.0).unwrap();
     let start = Point2::new(params.robot.front_distance + params.ball.radius, 0.0);
-    w.place_ball(BallState::at_rest(start)).unwrap();
+    w.place_ball(BallTruth::at_rest(start)).unwrap();
     let speed = 5.0;
-    let cmd = RobotCommand { kick: Some(Kick::Chip { speed }), ..RobotCommand::stop() };
+    let cmd = SimCommand { kick: Some(KickRequest::Chip { speed }), ..SimCommand::stop() };
     w.set_command(Team::Yellow, 0, &cmd).unwrap();
     w.step(DT).unwrap();
     let mut touched_blue = false;
@@ -149,13 +148,13 @@ fn a_chip_flies_the_ballistic_range_over_a_robot() {
 fn a_wall_bounce_follows_the_restitution_law() {
     let field = FieldGeometry::division_b();
     let params = PhysicsParams::default();
-    let mut w = World::for_field(params, &field, 0).unwrap();
-    let wall_y = field.half_width() + field.boundary_width;
+    let mut w = PhysicsWorld::for_field(params, &field, 0).unwrap();
+    let wall_y = field.width() / 2.0 + field.boundary_width();
     let v_in = Vector2::new(1.5, 3.0);
-    w.place_ball(BallState {
+    w.place_ball(BallTruth {
         velocity: v_in,
         roll_velocity: v_in,
-        ..BallState::at_rest(Point2::new(0.0, wall_y - 0.2))
+        ..BallTruth::at_rest(Point2::new(0.0, wall_y - 0.2))
     })
     .unwrap();
     let mut before = w.ball().velocity;
@@ -169,14 +168,14 @@ fn a_wall_bounce_follows_the_restitution_law() {
     let after = w.ball().velocity;
     let e = params.ball.restitution_wall;
     // one step of friction either side of the contact is allowed for
-    let slack = 2.0 * params.ball.sliding_deceleration * DT;
+    let slack = 2.0 * params.ball.model.sliding_deceleration * DT;
     assert!((after.x - before.x).abs() < slack, "{before} -> {after}");
     assert!((after.y + e * before.y).abs() < slack, "{before} -> {after}");
 }
 
 /// Mean body-frame velocity of a robot over `window` s after `settle` s of a command
 /// re-sent at 60 Hz (each send draws new command noise).
-fn measured_body_velocity(cmd: &RobotCommand, settle: f64, window: f64) -> (Vector2<f64>, f64) {
+fn measured_body_velocity(cmd: &SimCommand, settle: f64, window: f64) -> (Vector2<f64>, f64) {
     let mut w = open_world(PhysicsParams::default());
     w.place_robot(Team::Blue, 2, Point2::origin(), 0.4).unwrap();
     let steps_per_frame = 16;
@@ -193,7 +192,7 @@ fn measured_body_velocity(cmd: &RobotCommand, settle: f64, window: f64) -> (Vect
             // displacement over the step, seen in the robot frame at the step's start
             let dp = (after.position - before.position) / DT;
             sum_v += Rotation2::new(-before.orientation) * dp;
-            sum_w += smallsize_sim::wrap_angle(after.orientation - before.orientation) / DT;
+            sum_w += wrap_angle(after.orientation - before.orientation) / DT;
             n += 1;
         }
         k += 1;
@@ -212,7 +211,7 @@ proptest! {
     ) {
         let v = Rotation2::new(dir) * Vector2::new(speed, 0.0);
         let (v_meas, w_meas) =
-            measured_body_velocity(&RobotCommand::velocity(v, omega), 1.5, 2.0);
+            measured_body_velocity(&SimCommand::velocity(v, omega), 1.5, 2.0);
         prop_assert!((v_meas - v).norm() <= 0.01 * speed, "{v_meas} vs {v}");
         prop_assert!((w_meas - omega).abs() <= 0.01 * omega.abs() + 0.005, "{w_meas} vs {omega}");
     }
@@ -225,17 +224,17 @@ fn wheel_speed_commands_drive_like_body_velocities() {
     let g = smallsize_sim::WheelGeometry::thesis();
     let v = Vector2::new(1.2, -0.5);
     let speeds = g.wheel_speeds(v, 0.8);
-    let cmd = RobotCommand { drive: Drive::WheelSpeeds(speeds), ..RobotCommand::stop() };
+    let cmd = SimCommand { drive: Drive::WheelSpeeds(speeds), ..SimCommand::stop() };
     let (v_meas, w_meas) = measured_body_velocity(&cmd, 1.5, 2.0);
     assert!((v_meas - v).norm() <= 0.01 * v.norm(), "{v_meas}");
     assert!((w_meas - 0.8).abs() <= 0.01 * 0.8);
-    let err = World::new(PhysicsParams::default(), Vec::new(), 0)
+    let err = PhysicsWorld::new(PhysicsParams::default(), Vec::new(), 0)
         .and_then(|mut w| {
             w.place_robot(Team::Blue, 0, Point2::origin(), 0.0)?;
             w.set_command(
                 Team::Blue,
                 0,
-                &RobotCommand { drive: Drive::WheelSpeeds(vec![1.0; 3]), ..RobotCommand::stop() },
+                &SimCommand { drive: Drive::WheelSpeeds(vec![1.0; 3]), ..SimCommand::stop() },
             )
         })
         .unwrap_err();
@@ -249,21 +248,21 @@ fn the_dribbler_holds_the_ball_while_turning() {
     let params = PhysicsParams::default();
     let mut w = open_world(params);
     w.place_robot(Team::Blue, 1, Point2::origin(), 0.0).unwrap();
-    w.place_ball(BallState {
+    w.place_ball(BallTruth {
         velocity: Vector2::new(-0.5, 0.0),
         roll_velocity: Vector2::new(-0.5, 0.0),
-        ..BallState::at_rest(Point2::new(0.3, 0.0))
+        ..BallTruth::at_rest(Point2::new(0.3, 0.0))
     })
     .unwrap();
-    let on = RobotCommand { dribbler: smallsize_sim::Dribbler::On, ..RobotCommand::stop() };
+    let on = SimCommand { dribbler: smallsize_sim::Dribbler::On, ..SimCommand::stop() };
     w.set_command(Team::Blue, 1, &on).unwrap();
     for _ in 0..1000 {
         w.step(DT).unwrap();
     }
     assert_eq!(w.ball_holder(), Some((Team::Blue, 1)));
-    let turn = RobotCommand {
+    let turn = SimCommand {
         dribbler: smallsize_sim::Dribbler::On,
-        ..RobotCommand::velocity(Vector2::zeros(), 2.0)
+        ..SimCommand::velocity(Vector2::zeros(), 2.0)
     };
     w.set_command(Team::Blue, 1, &turn).unwrap();
     for _ in 0..1000 {
@@ -274,7 +273,7 @@ fn the_dribbler_holds_the_ball_while_turning() {
     let front = params.robot.front_distance + params.ball.radius;
     assert_eq!(w.ball_holder(), Some((Team::Blue, 1)));
     assert!((local.x - front).abs() < 1e-9 && local.y.abs() < 0.01, "{local}");
-    w.set_command(Team::Blue, 1, &RobotCommand::velocity(Vector2::zeros(), 2.0)).unwrap();
+    w.set_command(Team::Blue, 1, &SimCommand::velocity(Vector2::zeros(), 2.0)).unwrap();
     w.step(DT).unwrap();
     assert_eq!(w.ball_holder(), None);
 }
@@ -286,19 +285,17 @@ fn the_dribbler_holds_the_ball_while_turning() {
 fn shoot_among_robots(speed: f64, dir: f64, from: Point2<f64>) -> Result<usize, String> {
     let field = FieldGeometry::division_b();
     let params = PhysicsParams::default();
-    let mut w = World::for_field(params, &field, 1).unwrap();
-    for (team, side) in
-        [(Team::Blue, smallsize_sim::Side::Negative), (Team::Yellow, smallsize_sim::Side::Positive)]
-    {
+    let mut w = PhysicsWorld::for_field(params, &field, 1).unwrap();
+    for (team, side) in [(Team::Blue, GoalSide::NegativeX), (Team::Yellow, GoalSide::PositiveX)] {
         for (id, p) in smallsize_sim::formation(&field, side, 6).into_iter().enumerate() {
             w.place_robot(team, id as u8, p, 0.3 * id as f64).unwrap();
         }
     }
     let v = Rotation2::new(dir) * Vector2::new(speed, 0.0);
-    w.place_ball(BallState { velocity: v, ..BallState::at_rest(from) }).unwrap();
-    let f = params.ball.switch_fraction;
+    w.place_ball(BallTruth { velocity: v, ..BallTruth::at_rest(from) }).unwrap();
+    let f = params.ball.model.switch_ratio;
     let k = f / (1.0 - f);
-    let energy = |w: &World| {
+    let energy = |w: &PhysicsWorld| {
         w.kinetic_energy() + 0.5 * params.ball.mass * w.ball().roll_velocity.norm_squared() / k
     };
     let mut e = energy(&w);
@@ -319,10 +316,10 @@ fn shoot_among_robots(speed: f64, dir: f64, from: Point2<f64>) -> Result<usize, 
 fn energy_never_rises_when_the_ball_hits_robots() {
     // straight at the blue keeper in front of its goal, then at a yellow field player
     let field = FieldGeometry::division_b();
-    let keeper = smallsize_sim::formation(&field, smallsize_sim::Side::Negative, 6)[0];
+    let keeper = smallsize_sim::formation(&field, GoalSide::NegativeX, 6)[0];
     let hits = shoot_among_robots(6.5, std::f64::consts::PI, Point2::new(0.0, keeper.y)).unwrap();
     assert!(hits > 0);
-    let target = smallsize_sim::formation(&field, smallsize_sim::Side::Positive, 6)[1];
+    let target = smallsize_sim::formation(&field, GoalSide::PositiveX, 6)[1];
     let d = target - Point2::new(0.0, 0.0);
     let hits = shoot_among_robots(6.5, d.y.atan2(d.x), Point2::origin()).unwrap();
     assert!(hits > 0);
@@ -334,7 +331,7 @@ proptest! {
     /// The same from anywhere, in any direction, at any legal speed.
     #[test]
     fn energy_never_rises_through_collisions_in_a_full_field(
-        speed in 1.0f64..MAX_KICK_SPEED_M_S, dir in -3.1f64..3.1,
+        speed in 1.0f64..MAX_BALL_SPEED_MPS, dir in -3.1f64..3.1,
         x in -3.0f64..3.0, y in -2.0f64..2.0,
     ) {
         let result = shoot_among_robots(speed, dir, Point2::new(x, y));

@@ -4,11 +4,11 @@
 mod common;
 
 use nalgebra::{Point2, Vector2};
-use smallsize_protocol::Team;
 use smallsize_sim::{
-    BallState, Command, FoulKind, RobotCommand, RobotState, Side, SimConfig, Simulator, Stage,
-    Teleport,
+    BallTruth, FoulKind, RobotTruth, SimCommand, SimConfig, Simulator, Teleport, in_defense_box,
+    in_field,
 };
+use smallsize_types::{GoalSide, RefereeCommand, Stage, Team};
 
 fn fast_config() -> SimConfig {
     let mut c = SimConfig::division_b();
@@ -35,11 +35,11 @@ fn run_until(sim: &mut Simulator, limit: f64, mut done: impl FnMut(&Simulator) -
 }
 
 fn rolling(p: Point2<f64>, v: Vector2<f64>) -> Teleport {
-    Teleport::Ball(BallState { velocity: v, roll_velocity: v, ..BallState::at_rest(p) })
+    Teleport::Ball(BallTruth { velocity: v, roll_velocity: v, ..BallTruth::at_rest(p) })
 }
 
 fn start_play(sim: &mut Simulator) {
-    assert!(run_until(sim, 5.0, |s| s.referee().command == Command::NormalStart));
+    assert!(run_until(sim, 5.0, |s| s.referee().command == RefereeCommand::NormalStart));
     sim.teleport(rolling(Point2::origin(), Vector2::new(0.0, 0.5))).unwrap();
     assert!(run_until(sim, 1.0, |s| s.referee().ball_in_play));
 }
@@ -47,33 +47,30 @@ fn start_play(sim: &mut Simulator) {
 #[test]
 fn kickoff_goal_and_kickoff_for_the_conceding_team() {
     let mut sim = Simulator::with_teams(fast_config(), 1, 6).unwrap();
-    assert_eq!(sim.referee().command, Command::Stop);
-    assert_eq!(sim.referee().next_command, Some(Command::PrepareKickoff(Team::Blue)));
-    assert!(
-        run_until(&mut sim, 2.0, |s| s.referee().command == Command::PrepareKickoff(Team::Blue))
-    );
+    assert_eq!(sim.referee().command, RefereeCommand::Stop);
+    assert_eq!(sim.referee().next_command, Some(RefereeCommand::PrepareKickoff(Team::Blue)));
+    assert!(run_until(&mut sim, 2.0, |s| s.referee().command
+        == RefereeCommand::PrepareKickoff(Team::Blue)));
     start_play(&mut sim);
     // Blue defends the negative half, so a ball into the positive goal is Blue's goal.
-    assert_eq!(sim.referee().side_of(Team::Blue), Side::Negative);
+    assert_eq!(sim.referee().side_of(Team::Blue), GoalSide::NegativeX);
     sim.teleport(rolling(Point2::new(4.4, 0.2), Vector2::new(1.0, 0.0))).unwrap();
     assert!(run_until(&mut sim, 1.0, |s| s.referee().score.blue == 1));
     let r = sim.referee();
     assert_eq!((r.score.blue, r.score.yellow), (1, 0));
-    assert_eq!(r.command, Command::Stop);
-    assert_eq!(r.next_command, Some(Command::PrepareKickoff(Team::Yellow)));
+    assert_eq!(r.command, RefereeCommand::Stop);
+    assert_eq!(r.next_command, Some(RefereeCommand::PrepareKickoff(Team::Yellow)));
     assert_eq!(r.designated_position, Some(Point2::origin()));
     // Nobody fetches the ball from the goal: placement, then the referee places it.
-    assert!(
-        run_until(&mut sim, 1.0, |s| s.referee().command == Command::BallPlacement(Team::Yellow))
-    );
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command
+        == RefereeCommand::BallPlacement(Team::Yellow)));
     assert!(run_until(&mut sim, 1.5, |s| s.world().ball().position == Point2::origin()));
-    assert!(
-        run_until(&mut sim, 2.0, |s| s.referee().command == Command::PrepareKickoff(Team::Yellow))
-    );
-    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == Command::NormalStart));
+    assert!(run_until(&mut sim, 2.0, |s| s.referee().command
+        == RefereeCommand::PrepareKickoff(Team::Yellow)));
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::NormalStart));
     assert!(!sim.referee().ball_in_play);
     // Nobody kicks: after the restart timeout the referee forces the start.
-    assert!(run_until(&mut sim, 3.5, |s| s.referee().command == Command::ForceStart));
+    assert!(run_until(&mut sim, 3.5, |s| s.referee().command == RefereeCommand::ForceStart));
     assert!(sim.referee().ball_in_play);
 }
 
@@ -91,17 +88,15 @@ fn ball_out_gives_a_free_kick_to_the_other_team_after_placement() {
     })
     .unwrap();
     sim.teleport(rolling(Point2::new(1.0, 2.6), Vector2::new(0.0, 2.0))).unwrap();
-    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == Command::Stop));
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::Stop));
     let r = sim.referee().clone();
-    assert_eq!(r.next_command, Some(Command::DirectFreeKick(Team::Yellow)));
+    assert_eq!(r.next_command, Some(RefereeCommand::DirectFree(Team::Yellow)));
     let p = r.designated_position.unwrap();
     assert!((p - Point2::new(1.0, 2.8)).norm() < 0.05, "{p}");
-    assert!(
-        run_until(&mut sim, 1.0, |s| s.referee().command == Command::BallPlacement(Team::Yellow))
-    );
-    assert!(
-        run_until(&mut sim, 3.0, |s| s.referee().command == Command::DirectFreeKick(Team::Yellow))
-    );
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command
+        == RefereeCommand::BallPlacement(Team::Yellow)));
+    assert!(run_until(&mut sim, 3.0, |s| s.referee().command
+        == RefereeCommand::DirectFree(Team::Yellow)));
     assert!((sim.world().ball().position - p).norm() < 1e-9);
     sim.teleport(rolling(p, Vector2::new(1.0, -1.0))).unwrap();
     assert!(run_until(&mut sim, 1.0, |s| s.referee().ball_in_play));
@@ -120,15 +115,15 @@ fn halves_swap_sides_and_the_final_whistle_halts() {
     let mut cfg = fast_config();
     cfg.referee.half_duration = 5.0;
     let mut sim = Simulator::with_teams(cfg, 3, 6).unwrap();
-    assert!(run_until(&mut sim, 6.0, |s| s.referee().stage == Stage::HalfTime));
+    assert!(run_until(&mut sim, 6.0, |s| s.referee().stage == Stage::NormalHalfTime));
     assert!((sim.time() - 5.0).abs() < 0.002);
-    assert_eq!(sim.referee().command, Command::Stop);
-    assert!(run_until(&mut sim, 2.0, |s| s.referee().stage == Stage::SecondHalf));
-    assert_eq!(sim.referee().side_of(Team::Blue), Side::Positive);
-    assert_eq!(sim.referee().next_command, Some(Command::PrepareKickoff(Team::Yellow)));
+    assert_eq!(sim.referee().command, RefereeCommand::Stop);
+    assert!(run_until(&mut sim, 2.0, |s| s.referee().stage == Stage::NormalSecondHalf));
+    assert_eq!(sim.referee().side_of(Team::Blue), GoalSide::PositiveX);
+    assert_eq!(sim.referee().next_command, Some(RefereeCommand::PrepareKickoff(Team::Yellow)));
     assert!(run_until(&mut sim, 6.0, |s| s.referee().stage == Stage::PostGame));
     assert!((sim.time() - 11.0).abs() < 0.003);
-    assert_eq!(sim.referee().command, Command::Halt);
+    assert_eq!(sim.referee().command, RefereeCommand::Halt);
     let counter = sim.referee().command_counter;
     run_until(&mut sim, 1.0, |_| false);
     assert_eq!(sim.referee().command_counter, counter, "nothing happens after the whistle");
@@ -147,7 +142,7 @@ fn stop_rules_and_robot_count_are_flagged() {
         orientation: 0.0,
     })
     .unwrap();
-    sim.set_command(Team::Blue, 4, &RobotCommand::velocity(Vector2::new(0.0, 2.5), 0.0)).unwrap();
+    sim.set_command(Team::Blue, 4, &SimCommand::velocity(Vector2::new(0.0, 2.5), 0.0)).unwrap();
     run_until(&mut sim, 0.4, |_| false);
     assert!(sim.referee().fouls.is_empty(), "nothing is flagged in the grace period");
     run_until(&mut sim, 0.5, |_| false);
@@ -193,16 +188,16 @@ fn defense_area_touches_are_fouls_with_a_free_kick_outside() {
     start_play(&mut sim);
     // Blue attacks the positive goal; Blue 2 inside the positive defense area.
     touch_ball(&mut sim, Team::Blue, 2, Point2::new(4.0, 0.6));
-    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == Command::Stop));
+    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
     let r = sim.referee().clone();
     assert!(matches!(
         r.fouls.last().unwrap().kind,
         FoulKind::AttackerInDefenseArea { team: Team::Blue, id: 2 }
     ));
-    assert_eq!(r.next_command, Some(Command::DirectFreeKick(Team::Yellow)));
+    assert_eq!(r.next_command, Some(RefereeCommand::DirectFree(Team::Yellow)));
     let p = r.designated_position.unwrap();
     let field = sim.config().field;
-    assert!(!field.in_defense_area(Side::Positive, p, 0.19) && field.contains(p), "{p}");
+    assert!(!in_defense_box(&field, GoalSide::PositiveX, p, 0.19) && in_field(&field, p), "{p}");
 
     let mut sim = Simulator::with_teams(fast_config(), 6, 6).unwrap();
     start_play(&mut sim);
@@ -211,21 +206,21 @@ fn defense_area_touches_are_fouls_with_a_free_kick_outside() {
     run_until(&mut sim, 0.1, |_| false);
     assert!(sim.referee().ball_in_play && sim.referee().fouls.is_empty());
     touch_ball(&mut sim, Team::Yellow, 3, Point2::new(4.0, 0.6));
-    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == Command::Stop));
+    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
     assert!(matches!(
         sim.referee().fouls.last().unwrap().kind,
         FoulKind::DefenderInDefenseArea { team: Team::Yellow, id: 3 }
     ));
-    assert_eq!(sim.referee().next_command, Some(Command::DirectFreeKick(Team::Blue)));
+    assert_eq!(sim.referee().next_command, Some(RefereeCommand::DirectFree(Team::Blue)));
 }
 
 /// Everything a match run leaves behind, for comparisons.
 #[derive(Debug, PartialEq)]
 struct MatchRecord {
-    commands: Vec<(u64, Command)>,
+    commands: Vec<(u64, RefereeCommand)>,
     score: (u32, u32),
-    robots: Vec<RobotState>,
-    ball: BallState,
+    robots: Vec<RobotTruth>,
+    ball: BallTruth,
     fouls: usize,
     vision_frames: usize,
     last_frame: Option<smallsize_protocol::VisionFrame>,
@@ -276,15 +271,15 @@ fn a_scripted_match_is_played_to_the_end_and_reproduced_by_its_seed() {
     assert_ne!(a.robots, c.robots, "another seed draws other noise");
 
     // The match went through its phases.
-    let cmds: Vec<Command> = a.commands.iter().map(|c| c.1).collect();
-    assert_eq!(cmds.last(), Some(&Command::Halt));
-    assert!(cmds.contains(&Command::PrepareKickoff(Team::Blue)));
-    assert!(cmds.contains(&Command::PrepareKickoff(Team::Yellow)), "second-half kickoff");
-    assert!(cmds.iter().filter(|c| **c == Command::NormalStart).count() >= 2);
+    let cmds: Vec<RefereeCommand> = a.commands.iter().map(|c| c.1).collect();
+    assert_eq!(cmds.last(), Some(&RefereeCommand::Halt));
+    assert!(cmds.contains(&RefereeCommand::PrepareKickoff(Team::Blue)));
+    assert!(cmds.contains(&RefereeCommand::PrepareKickoff(Team::Yellow)), "second-half kickoff");
+    assert!(cmds.iter().filter(|c| **c == RefereeCommand::NormalStart).count() >= 2);
     // Each kickoff is prepared, then started.
     for w in cmds.windows(2) {
-        if let Command::PrepareKickoff(_) = w[0] {
-            assert!(matches!(w[1], Command::NormalStart | Command::Stop), "{w:?}");
+        if let RefereeCommand::PrepareKickoff(_) = w[0] {
+            assert!(matches!(w[1], RefereeCommand::NormalStart | RefereeCommand::Stop), "{w:?}");
         }
     }
     println!(
@@ -307,7 +302,7 @@ proptest::proptest! {
         let mut sim = Simulator::with_teams(fast_config(), 8, 6).unwrap();
         start_play(&mut sim);
         let field = sim.config().field;
-        let (hl, hw) = (field.half_length(), field.half_width());
+        let (hl, hw) = (field.length() / 2.0, field.width() / 2.0);
         // a point 0.1 m inside one of the four lines (avoiding the goal mouths) and outward
         let (p, out): (Point2<f64>, Vector2<f64>) = match line {
             0 => (Point2::new(along * hl, hw - 0.1), Vector2::y()),
@@ -321,13 +316,13 @@ proptest::proptest! {
         sim.teleport(Teleport::Robot { team, id, position: p - out * (r - 0.002), orientation: heading })
             .unwrap();
         sim.teleport(rolling(p, out * 1.5)).unwrap();
-        proptest::prop_assert!(run_until(&mut sim, 1.0, |s| s.referee().command == Command::Stop));
+        proptest::prop_assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::Stop));
         let other = if yellow { Team::Blue } else { Team::Yellow };
         let r = sim.referee();
-        proptest::prop_assert_eq!(r.next_command, Some(Command::DirectFreeKick(other)));
+        proptest::prop_assert_eq!(r.next_command, Some(RefereeCommand::DirectFree(other)));
         let q = r.designated_position.unwrap();
-        proptest::prop_assert!(field.contains(q));
-        proptest::prop_assert!(!field.in_defense_area(Side::Negative, q, 0.19));
-        proptest::prop_assert!(!field.in_defense_area(Side::Positive, q, 0.19));
+        proptest::prop_assert!(in_field(&field, q));
+        proptest::prop_assert!(!in_defense_box(&field, GoalSide::NegativeX, q, 0.19));
+        proptest::prop_assert!(!in_defense_box(&field, GoalSide::PositiveX, q, 0.19));
     }
 }

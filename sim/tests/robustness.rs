@@ -4,10 +4,10 @@
 
 use nalgebra::{Point2, Vector2};
 use proptest::prelude::*;
-use smallsize_protocol::Team;
 use smallsize_sim::{
-    BallState, Dribbler, Drive, Kick, RobotCommand, SimConfig, Simulator, Teleport,
+    BallTruth, Dribbler, Drive, KickRequest, SimCommand, SimConfig, Simulator, Teleport,
 };
+use smallsize_types::Team;
 
 #[derive(Debug, Clone)]
 enum Op {
@@ -92,19 +92,19 @@ proptest! {
                     };
                     let drive = if wheels { Drive::WheelSpeeds(drive) }
                         else { Drive::BodyVelocity { v_robot: Vector2::new(v.0, v.1), omega: v.2 } };
-                    let kick = kick.map(|(chip, speed)| if chip { Kick::Chip { speed } } else { Kick::Flat { speed } });
+                    let kick = kick.map(|(chip, speed)| if chip { KickRequest::Chip { speed } } else { KickRequest::Flat { speed } });
                     let dribbler = if dribble { Dribbler::On } else { Dribbler::Off };
-                    sim.set_command(team(yellow), id, &RobotCommand { drive, kick, dribbler })
+                    sim.set_command(team(yellow), id, &SimCommand { drive, kick, dribbler })
                 }
                 Op::Robot { yellow, id, x, y, th } => sim.teleport(Teleport::Robot {
                     team: team(yellow), id, position: Point2::new(x, y), orientation: th,
                 }),
                 Op::Remove { yellow, id } => sim.teleport(Teleport::RemoveRobot { team: team(yellow), id }),
-                Op::Ball { x, y, h, vx, vy, vz } => sim.teleport(Teleport::Ball(BallState {
+                Op::Ball { x, y, h, vx, vy, vz } => sim.teleport(Teleport::Ball(BallTruth {
                     height: h,
                     velocity: Vector2::new(vx, vy),
                     vertical_velocity: vz,
-                    ..BallState::at_rest(Point2::new(x, y))
+                    ..BallTruth::at_rest(Point2::new(x, y))
                 })),
                 Op::Step(n) => {
                     for _ in 0..n {

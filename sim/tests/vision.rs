@@ -2,8 +2,9 @@
 //! latency, frame rate, and the capture time matching the true state.
 
 use nalgebra::{Point2, Vector2};
-use smallsize_protocol::{Team, VisionFrame};
-use smallsize_sim::{RobotCommand, SimConfig, Simulator, wrap_angle};
+use smallsize_protocol::VisionFrame;
+use smallsize_sim::{SimCommand, SimConfig, Simulator};
+use smallsize_types::{Team, wrap_angle};
 
 fn config(fps: f64, latency: u32, drop: f64, sigma: f64) -> SimConfig {
     let mut c = SimConfig::division_b();
@@ -90,7 +91,7 @@ fn latency_matches_the_configuration() {
         let mut k = 0u32;
         while sim.time() < 3.0 {
             if k.is_multiple_of(16) {
-                let cmd = RobotCommand::velocity(Vector2::new(1.5, 0.0), 0.0);
+                let cmd = SimCommand::velocity(Vector2::new(1.5, 0.0), 0.0);
                 sim.set_command(Team::Yellow, 4, &cmd).unwrap();
             }
             k += 1;

@@ -4,11 +4,12 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Isometry2, Point2, Vector2};
 use smallsize_strategy::*;
+use smallsize_types::{FieldGeometry, GoalSide, RefereeCommand, Stage, Team};
 
 fn world(n: u32) -> WorldView {
     WorldView {
         ours: (0..n)
-            .map(|id| RobotState {
+            .map(|id| RobotView {
                 id,
                 pose: Isometry2::new(
                     Vector2::new(-4.0 + 0.4 * id as f64, -3.0 + 0.55 * id as f64),
@@ -18,7 +19,7 @@ fn world(n: u32) -> WorldView {
             })
             .collect(),
         theirs: (0..n)
-            .map(|id| RobotState {
+            .map(|id| RobotView {
                 id,
                 pose: Isometry2::new(
                     Vector2::new(1.0 + 0.35 * id as f64, 3.5 - 0.6 * id as f64),
@@ -27,7 +28,7 @@ fn world(n: u32) -> WorldView {
                 velocity: Vector2::zeros(),
             })
             .collect(),
-        ball: Some(BallState { position: Point2::new(-1.2, 0.7), velocity: Vector2::zeros() }),
+        ball: Some(BallView { position: Point2::new(-1.2, 0.7), velocity: Vector2::zeros() }),
         our_goal_line_crossing: None,
     }
 }
@@ -39,7 +40,7 @@ fn referee(command: RefereeCommand) -> RefereeInput {
         next_command: None,
         stage: Stage::NormalFirstHalf,
         designated_position: None,
-        our_color: TeamColor::Blue,
+        our_color: Team::Blue,
         our_goal_side: GoalSide::NegativeX,
         our_goalkeeper_id: Some(0),
         our_score: 0,

@@ -8,9 +8,13 @@ use std::path::PathBuf;
 
 use nalgebra::{Isometry2, Point2, Vector2};
 use smallsize_strategy::*;
+use smallsize_types::{
+    BALL_RADIUS_M, FieldEnd, FieldGeometry, GoalSide, ROBOT_RADIUS_M, RefereeCommand,
+    STOP_BALL_DISTANCE_M, Stage, Team,
+};
 
-const ROBOT_R: f64 = 0.09;
-const BALL_R: f64 = 0.0215;
+const ROBOT_R: f64 = ROBOT_RADIUS_M;
+const BALL_R: f64 = BALL_RADIUS_M;
 
 /// A small SVG canvas in field metres (team frame, y up).
 struct Svg {
@@ -209,8 +213,10 @@ fn scoring(dir: &std::path::Path, name: &str, f: &FieldGeometry) -> std::io::Res
         Point2::new(gx - 0.3 * f.length(), 0.08 * f.width()),
         Point2::new(gx - 0.1 * f.length(), 0.25 * f.width()),
     ];
-    let obstacles: Vec<Circle> =
-        opponents.iter().map(|&c| Circle { centre: c, radius: ROBOT_R + BALL_R }).collect();
+    let obstacles: Vec<FormationCircle> = opponents
+        .iter()
+        .map(|&c| FormationCircle { centre: c, radius: ROBOT_R + BALL_R })
+        .collect();
     let half = f.goal_width() / 2.0 - BALL_R;
     let a = shot_analysis(b, gx, Interval { lo: -half, hi: half }, &obstacles);
     for o in &obstacles {
@@ -323,7 +329,7 @@ fn referee(command: RefereeCommand, counter: u32) -> RefereeInput {
         next_command: None,
         stage: Stage::NormalFirstHalf,
         designated_position: None,
-        our_color: TeamColor::Blue,
+        our_color: Team::Blue,
         our_goal_side: GoalSide::NegativeX,
         our_goalkeeper_id: Some(0),
         our_score: 0,
@@ -345,7 +351,7 @@ fn snapshot(
     let (l, w) = (f.length(), f.width());
     let mut world = WorldView {
         ours: (0..n)
-            .map(|id| RobotState {
+            .map(|id| RobotView {
                 id,
                 pose: Isometry2::new(
                     Vector2::new(
@@ -358,7 +364,7 @@ fn snapshot(
             })
             .collect(),
         theirs: (0..n)
-            .map(|id| RobotState {
+            .map(|id| RobotView {
                 id,
                 pose: Isometry2::new(
                     Vector2::new(
@@ -370,7 +376,7 @@ fn snapshot(
                 velocity: Vector2::zeros(),
             })
             .collect(),
-        ball: Some(BallState { position: ball, velocity: Vector2::zeros() }),
+        ball: Some(BallView { position: ball, velocity: Vector2::zeros() }),
         our_goal_line_crossing: None,
     };
     // Keep the opponents off the ball and the placement path, as a referee would.
@@ -467,16 +473,23 @@ fn main() -> std::io::Result<()> {
             "kickoff_theirs_div_a",
             &a,
             11,
-            &[C::Stop, C::PrepareKickoffYellow],
+            &[C::Stop, C::PrepareKickoff(Team::Yellow)],
             Point2::origin(),
             None,
         ),
-        ("kickoff_ours_div_b", &b, 6, &[C::Stop, C::PrepareKickoffBlue], Point2::origin(), None),
+        (
+            "kickoff_ours_div_b",
+            &b,
+            6,
+            &[C::Stop, C::PrepareKickoff(Team::Blue)],
+            Point2::origin(),
+            None,
+        ),
         (
             "penalty_theirs_div_b",
             &b,
             6,
-            &[C::Stop, C::PreparePenaltyYellow],
+            &[C::Stop, C::PreparePenalty(Team::Yellow)],
             Point2::new(-1.5, 0.0),
             None,
         ),
@@ -484,7 +497,7 @@ fn main() -> std::io::Result<()> {
             "free_kick_theirs_div_a",
             &a,
             11,
-            &[C::Stop, C::DirectFreeYellow],
+            &[C::Stop, C::DirectFree(Team::Yellow)],
             Point2::new(-2.5, -4.3),
             None,
         ),
@@ -492,7 +505,7 @@ fn main() -> std::io::Result<()> {
             "ball_placement_theirs_div_b",
             &b,
             6,
-            &[C::Stop, C::BallPlacementYellow],
+            &[C::Stop, C::BallPlacement(Team::Yellow)],
             Point2::new(0.5, -2.0),
             Some(Point2::new(-2.0, 0.5)),
         ),

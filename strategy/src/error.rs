@@ -3,7 +3,8 @@ use thiserror::Error;
 /// What can go wrong in strategy.
 ///
 /// Only constructors and the assignment solver return errors; the per-frame
-/// [`Strategy::update`](crate::Strategy::update) sanitises its inputs and never fails.
+/// [`Strategy::update`](crate::Strategy::update) sanitises its inputs and never fails. A
+/// bad field is refused where it is built, by `smallsize_types::FieldGeometry::new`.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum StrategyError {
@@ -24,12 +25,6 @@ pub enum StrategyError {
         min: f64,
         /// Greatest allowed value.
         max: f64,
-    },
-    /// The field facts do not describe a playable field.
-    #[error("inconsistent field geometry: {reason}")]
-    InconsistentGeometry {
-        /// What is inconsistent.
-        reason: &'static str,
     },
     /// A cost matrix row has a different length than the first row.
     #[error("cost matrix row {row} has {len} entries, expected {expected}")]

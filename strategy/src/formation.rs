@@ -15,12 +15,11 @@
 #![allow(non_snake_case)]
 
 use nalgebra::{Isometry2, Point2, Vector2};
+use smallsize_types::{DefenseAreaShape, FieldEnd, FieldGeometry, wrap_angle};
 
-use crate::field::{DefenseAreaShape, FieldEnd, FieldGeometry};
-
-/// A disc: an obstacle or a keep-out zone.
+/// A disc of the formation geometry: an obstacle or a keep-out zone (team frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Circle {
+pub struct FormationCircle {
     /// Centre, m (team frame).
     pub centre: Point2<f64>,
     /// Radius, m (≥ 0).
@@ -371,7 +370,7 @@ fn walk_boundary(
 /// (thesis 5.20–5.26, with `atan2` in place of `arctan`): the `y` range between the goal-
 /// line intersections of the two tangents from `B` to the obstacle. `None` when no ray
 /// from the ball towards the goal line meets the obstacle. Unbounded ends are ±∞.
-pub fn blind_zone(B: Point2<f64>, goal_x: f64, obstacle: &Circle) -> Option<Interval> {
+pub fn blind_zone(B: Point2<f64>, goal_x: f64, obstacle: &FormationCircle) -> Option<Interval> {
     let dx = goal_x - B.x;
     if dx <= 0.0 {
         return None;
@@ -425,7 +424,7 @@ pub fn shot_analysis(
     B: Point2<f64>,
     goal_x: f64,
     mouth: Interval,
-    obstacles: &[Circle],
+    obstacles: &[FormationCircle],
 ) -> ShotAnalysis {
     if goal_x - B.x <= 0.0 || mouth.is_empty() {
         return ShotAnalysis {
@@ -499,7 +498,7 @@ pub fn goalie_position(
 /// with `d = |RC|` (5.29) and `β = acos(r/d)` (5.30), the points are
 /// `C + r·(cos(ψ ± β), sin(ψ ± β))` where `ψ` is the direction from `C` to `R`
 /// (5.31–5.35 write the same with angles from the `y` axis). `None` if `R` is inside.
-pub fn circle_tangent_points(R: Point2<f64>, c: &Circle) -> Option<[Point2<f64>; 2]> {
+pub fn circle_tangent_points(R: Point2<f64>, c: &FormationCircle) -> Option<[Point2<f64>; 2]> {
     let d = (R - c.centre).norm();
     if d <= c.radius || d == 0.0 {
         return None;
@@ -605,7 +604,7 @@ pub fn defense_area_sub_destination(
     // Tangent points (5.29–5.35 on the polygon): the vertices of extreme bearing.
     let centroid = Point2::from(poly.iter().map(|p| p.coords).sum::<Vector2<f64>>() / n as f64);
     let axis = (centroid - from).y.atan2((centroid - from).x);
-    let rel = |p: &Point2<f64>| crate::field::wrap_angle((p - from).y.atan2((p - from).x) - axis);
+    let rel = |p: &Point2<f64>| wrap_angle((p - from).y.atan2((p - from).x) - axis);
     let left = poly.iter().max_by(|a, b| rel(a).total_cmp(&rel(b)))?;
     let right = poly.iter().min_by(|a, b| rel(a).total_cmp(&rel(b)))?;
     Some(choose(*left, *right))
@@ -613,7 +612,7 @@ pub fn defense_area_sub_destination(
 
 /// `p` moved radially out of the disc `c` onto its boundary (unchanged when outside).
 /// A point at the centre moves towards −x.
-pub fn keep_out_of_circle(p: Point2<f64>, c: &Circle) -> Point2<f64> {
+pub fn keep_out_of_circle(p: Point2<f64>, c: &FormationCircle) -> Point2<f64> {
     let v = p - c.centre;
     if v.norm() >= c.radius {
         return p;
@@ -730,7 +729,7 @@ mod tests {
 
     #[test]
     fn tangent_points_are_tangent() {
-        let c = Circle { centre: Point2::new(1.0, 2.0), radius: 0.8 };
+        let c = FormationCircle { centre: Point2::new(1.0, 2.0), radius: 0.8 };
         let R = Point2::new(-1.5, 0.3);
         for T in circle_tangent_points(R, &c).unwrap() {
             assert!(((T - c.centre).norm() - c.radius).abs() < 1e-12);
@@ -824,8 +823,8 @@ mod tests {
             let B = Point2::new(bx, by);
             let goal_x = 3.025;
             let mouth = Interval { lo: -0.33, hi: 0.33 };
-            let obstacles: Vec<Circle> = obs.iter()
-                .map(|&(x, y)| Circle { centre: Point2::new(x, y), radius: 0.09 + 0.0215 })
+            let obstacles: Vec<FormationCircle> = obs.iter()
+                .map(|&(x, y)| FormationCircle { centre: Point2::new(x, y), radius: 0.09 + 0.0215 })
                 .collect();
             let a = shot_analysis(B, goal_x, mouth, &obstacles);
             let mut all: Vec<Interval> = a.blind.iter().chain(a.free.iter()).copied().collect();

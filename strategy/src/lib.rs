@@ -2,6 +2,12 @@
 //! roles and their assignment, and the formation geometry, updated to the current rules.
 //!
 //! # Model
+//! - **Vocabulary.** The field ([`FieldGeometry`], [`FieldEnd`], [`GoalSide`]), the teams
+//!   ([`Team`]), the referee's [`RefereeCommand`] and [`Stage`] and the rule limits
+//!   ([`MAX_BALL_SPEED_MPS`], [`STOP_SPEED_LIMIT_MPS`], [`STOP_BALL_DISTANCE_M`]) are
+//!   `smallsize-types`'s. This crate's own: [`Side`] (a team as us or them), what it sees
+//!   ([`WorldView`] of [`RobotView`]s and a [`BallView`]) and what it asks for
+//!   ([`RobotCommandIntent`] with a [`KickIntent`]).
 //! - **Frames.** Inputs and outputs of [`Strategy::update`] are in the vision *field frame*
 //!   (metres, radians, counter-clockwise). Inside, everything runs in the *team frame*
 //!   where our goal is at `x = −length/2` ([`GoalSide`] converts; the referee's
@@ -32,18 +38,22 @@
 //! ```
 //! use nalgebra::{Isometry2, Point2, Vector2};
 //! use smallsize_strategy::*;
+//! use smallsize_types::{
+//!     FieldGeometry, GoalSide, RefereeCommand, STOP_BALL_DISTANCE_M, STOP_SPEED_LIMIT_MPS, Stage,
+//!     Team,
+//! };
 //!
 //! let mut strategy = Strategy::new(StrategyConfig::new(FieldGeometry::division_b())).unwrap();
 //! let world = WorldView {
 //!     ours: (0..6)
-//!         .map(|id| RobotState {
+//!         .map(|id| RobotView {
 //!             id,
 //!             pose: Isometry2::new(Vector2::new(-1.0 - 0.3 * id as f64, 0.5), 0.0),
 //!             velocity: Vector2::zeros(),
 //!         })
 //!         .collect(),
 //!     theirs: vec![],
-//!     ball: Some(BallState { position: Point2::new(0.5, 0.2), velocity: Vector2::zeros() }),
+//!     ball: Some(BallView { position: Point2::new(0.5, 0.2), velocity: Vector2::zeros() }),
 //!     our_goal_line_crossing: None,
 //! };
 //! let referee = RefereeInput {
@@ -52,7 +62,7 @@
 //!     next_command: None,
 //!     stage: Stage::NormalFirstHalf,
 //!     designated_position: None,
-//!     our_color: TeamColor::Blue,
+//!     our_color: Team::Blue,
 //!     our_goal_side: GoalSide::NegativeX,
 //!     our_goalkeeper_id: Some(0),
 //!     our_score: 0,
@@ -68,11 +78,20 @@
 //!     assert!((p - Point2::new(0.5, 0.2)).norm() >= STOP_BALL_DISTANCE_M);
 //! }
 //! ```
+//!
+//! [`FieldGeometry`]: smallsize_types::FieldGeometry
+//! [`FieldEnd`]: smallsize_types::FieldEnd
+//! [`GoalSide`]: smallsize_types::GoalSide
+//! [`Team`]: smallsize_types::Team
+//! [`RefereeCommand`]: smallsize_types::RefereeCommand
+//! [`Stage`]: smallsize_types::Stage
+//! [`MAX_BALL_SPEED_MPS`]: smallsize_types::MAX_BALL_SPEED_MPS
+//! [`STOP_SPEED_LIMIT_MPS`]: smallsize_types::STOP_SPEED_LIMIT_MPS
+//! [`STOP_BALL_DISTANCE_M`]: smallsize_types::STOP_BALL_DISTANCE_M
 #![warn(missing_docs)]
 
 mod assignment;
 mod error;
-mod field;
 mod formation;
 mod referee;
 mod roles;
@@ -80,21 +99,18 @@ mod strategy;
 
 pub use assignment::{Assignment, COST_RESOLUTION_M, assign_min_cost};
 pub use error::StrategyError;
-pub use field::{DefenseAreaShape, FieldEnd, FieldFacts, FieldGeometry, GoalSide};
 pub use formation::{
-    Circle, DefenderFormation, DefenderParams, DefenseCentre, Interval, ShotAnalysis,
+    DefenderFormation, DefenderParams, DefenseCentre, FormationCircle, Interval, ShotAnalysis,
     arc_intersection, ball_blockers, behind_ball_pose, blind_zone, block_point, carry_pose,
     circle_formation, circle_tangent_points, defenders, defense_area_sub_destination,
     distance_to_segment, goalie_position, keep_out_of_circle, keep_out_of_segment, left_to_right,
     shot_analysis,
 };
 pub use referee::{
-    BALL_MOVED_DISTANCE_M, GameSituation, GameState, GameStateMachine, RefereeCommand,
-    RefereeInput, Stage, Team, TeamColor, Upcoming,
+    BALL_MOVED_DISTANCE_M, GameSituation, GameState, GameStateMachine, RefereeInput, Side, Upcoming,
 };
 pub use roles::{Role, Slot, roles_for};
 pub use strategy::{
-    BallState, Kick, MAX_BALL_SPEED_MPS, PENALTY_CLEARANCE_M, RobotCommandIntent, RobotState,
-    STOP_BALL_DISTANCE_M, STOP_DEFENSE_AREA_DISTANCE_M, STOP_SPEED_LIMIT_MPS, Strategy,
-    StrategyConfig, WorldView,
+    BallView, KickIntent, PENALTY_CLEARANCE_M, RobotCommandIntent, RobotView,
+    STOP_DEFENSE_AREA_DISTANCE_M, Strategy, StrategyConfig, WorldView,
 };

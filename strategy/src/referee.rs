@@ -1,208 +1,41 @@
-//! Referee commands as this crate sees them, and the game state machine they drive.
+//! The game state machine the referee's commands drive.
 //!
-//! [`RefereeCommand`] mirrors the official game-controller `Referee.Command` values
-//! (including the deprecated ones); the binary maps the wire enum to it.
-//! [`GameStateMachine`] turns the command stream, `next_command`, the stage and the ball
-//! into a [`GameSituation`] from our team's point of view.
+//! [`GameStateMachine`] turns the command stream ([`RefereeCommand`] of
+//! `smallsize-types`; the protocol crate converts the wire's integers), `next_command`,
+//! the stage and the ball into a [`GameSituation`] from our team's point of view: the
+//! commands name a [`Team`] by its colour, the situation a [`Side`] (us or them).
 
 use nalgebra::Point2;
-
-use crate::field::GoalSide;
+use smallsize_types::{GoalSide, RefereeCommand, Stage, Team};
 
 /// Distance the ball must travel after a kickoff, free kick or penalty start before the
 /// game is running, m (current SSL rules).
 pub const BALL_MOVED_DISTANCE_M: f64 = 0.05;
 
-/// A game-controller command, mirroring `Referee.Command` of the official protocol
-/// (numbers in the docs are the wire values).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum RefereeCommand {
-    /// 0: all robots stand still.
-    Halt,
-    /// 1: robots keep 0.5 m from the ball and move at most 1.5 m/s.
-    Stop,
-    /// 2: the prepared kickoff or penalty may be taken.
-    NormalStart,
-    /// 3: both teams may play the ball at once.
-    ForceStart,
-    /// 4: yellow prepares a kickoff.
-    PrepareKickoffYellow,
-    /// 5: blue prepares a kickoff.
-    PrepareKickoffBlue,
-    /// 6: yellow prepares a penalty kick.
-    PreparePenaltyYellow,
-    /// 7: blue prepares a penalty kick.
-    PreparePenaltyBlue,
-    /// 8: yellow takes a direct free kick.
-    DirectFreeYellow,
-    /// 9: blue takes a direct free kick.
-    DirectFreeBlue,
-    /// 10: yellow takes an indirect free kick (deprecated, still accepted).
-    IndirectFreeYellow,
-    /// 11: blue takes an indirect free kick (deprecated, still accepted).
-    IndirectFreeBlue,
-    /// 12: yellow timeout.
-    TimeoutYellow,
-    /// 13: blue timeout.
-    TimeoutBlue,
-    /// 14: yellow scored (deprecated; the game controller now sends STOP and a score).
-    GoalYellow,
-    /// 15: blue scored (deprecated).
-    GoalBlue,
-    /// 16: yellow places the ball at the designated position.
-    BallPlacementYellow,
-    /// 17: blue places the ball at the designated position.
-    BallPlacementBlue,
-    /// Any other wire value.
-    Unknown(i32),
-}
-
-impl RefereeCommand {
-    /// From the wire value of `Referee.Command`.
-    pub fn from_wire(value: i32) -> Self {
-        use RefereeCommand::*;
-        match value {
-            0 => Halt,
-            1 => Stop,
-            2 => NormalStart,
-            3 => ForceStart,
-            4 => PrepareKickoffYellow,
-            5 => PrepareKickoffBlue,
-            6 => PreparePenaltyYellow,
-            7 => PreparePenaltyBlue,
-            8 => DirectFreeYellow,
-            9 => DirectFreeBlue,
-            10 => IndirectFreeYellow,
-            11 => IndirectFreeBlue,
-            12 => TimeoutYellow,
-            13 => TimeoutBlue,
-            14 => GoalYellow,
-            15 => GoalBlue,
-            16 => BallPlacementYellow,
-            17 => BallPlacementBlue,
-            other => Unknown(other),
-        }
-    }
-
-    /// The wire value of `Referee.Command`.
-    pub fn to_wire(self) -> i32 {
-        use RefereeCommand::*;
-        match self {
-            Halt => 0,
-            Stop => 1,
-            NormalStart => 2,
-            ForceStart => 3,
-            PrepareKickoffYellow => 4,
-            PrepareKickoffBlue => 5,
-            PreparePenaltyYellow => 6,
-            PreparePenaltyBlue => 7,
-            DirectFreeYellow => 8,
-            DirectFreeBlue => 9,
-            IndirectFreeYellow => 10,
-            IndirectFreeBlue => 11,
-            TimeoutYellow => 12,
-            TimeoutBlue => 13,
-            GoalYellow => 14,
-            GoalBlue => 15,
-            BallPlacementYellow => 16,
-            BallPlacementBlue => 17,
-            Unknown(v) => v,
-        }
-    }
-}
-
-/// A game stage, mirroring `Referee.Stage`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Stage {
-    /// 0.
-    NormalFirstHalfPre,
-    /// 1.
-    NormalFirstHalf,
-    /// 2.
-    NormalHalfTime,
-    /// 3.
-    NormalSecondHalfPre,
-    /// 4.
-    NormalSecondHalf,
-    /// 5.
-    ExtraTimeBreak,
-    /// 6.
-    ExtraFirstHalfPre,
-    /// 7.
-    ExtraFirstHalf,
-    /// 8.
-    ExtraHalfTime,
-    /// 9.
-    ExtraSecondHalfPre,
-    /// 10.
-    ExtraSecondHalf,
-    /// 11.
-    PenaltyShootoutBreak,
-    /// 12.
-    PenaltyShootout,
-    /// 13.
-    PostGame,
-    /// Any other wire value.
-    Unknown(i32),
-}
-
-impl Stage {
-    /// From the wire value of `Referee.Stage`.
-    pub fn from_wire(value: i32) -> Self {
-        use Stage::*;
-        match value {
-            0 => NormalFirstHalfPre,
-            1 => NormalFirstHalf,
-            2 => NormalHalfTime,
-            3 => NormalSecondHalfPre,
-            4 => NormalSecondHalf,
-            5 => ExtraTimeBreak,
-            6 => ExtraFirstHalfPre,
-            7 => ExtraFirstHalf,
-            8 => ExtraHalfTime,
-            9 => ExtraSecondHalfPre,
-            10 => ExtraSecondHalf,
-            11 => PenaltyShootoutBreak,
-            12 => PenaltyShootout,
-            13 => PostGame,
-            other => Unknown(other),
-        }
-    }
-
-    /// A break or the end of the game: robots stand still whatever the command.
-    pub fn is_break(self) -> bool {
-        matches!(
-            self,
-            Stage::NormalHalfTime
-                | Stage::ExtraTimeBreak
-                | Stage::ExtraHalfTime
-                | Stage::PenaltyShootoutBreak
-                | Stage::PostGame
-        )
-    }
-}
-
-/// A team colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum TeamColor {
-    /// Yellow team.
-    Yellow,
-    /// Blue team.
-    Blue,
+/// A break or the end of the game: robots stand still whatever the command.
+fn is_break(stage: Stage) -> bool {
+    matches!(
+        stage,
+        Stage::NormalHalfTime
+            | Stage::ExtraTimeBreak
+            | Stage::ExtraHalfTime
+            | Stage::PenaltyShootoutBreak
+            | Stage::PostGame
+    )
 }
 
 /// Which team, from our point of view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Team {
+pub enum Side {
     /// Our team.
     Us,
     /// The opponent.
     Them,
 }
 
-impl Team {
-    fn of(color: TeamColor, ours: TeamColor) -> Self {
-        if color == ours { Team::Us } else { Team::Them }
+impl Side {
+    fn of(team: Team, ours: Team) -> Self {
+        if team == ours { Side::Us } else { Side::Them }
     }
 }
 
@@ -221,7 +54,7 @@ pub struct RefereeInput {
     /// Ball placement target (`designated_position`) in the field frame, m.
     pub designated_position: Option<Point2<f64>>,
     /// Our colour.
-    pub our_color: TeamColor,
+    pub our_color: Team,
     /// Which half we defend (from `blue_team_on_positive_half`).
     pub our_goal_side: GoalSide,
     /// Our goalkeeper's robot id (`TeamInfo.goalkeeper`).
@@ -242,17 +75,17 @@ pub enum GameState {
     /// A timeout: treated like stop.
     Timeout,
     /// Kickoff prepared, not yet started.
-    PrepareKickoff(Team),
+    PrepareKickoff(Side),
     /// Kickoff started (NORMAL_START), ball not yet moved 0.05 m.
-    Kickoff(Team),
+    Kickoff(Side),
     /// Penalty prepared, not yet started.
-    PreparePenalty(Team),
+    PreparePenalty(Side),
     /// Penalty started, ball not yet moved 0.05 m.
-    Penalty(Team),
+    Penalty(Side),
     /// A direct (or deprecated indirect) free kick, ball not yet moved 0.05 m.
-    FreeKick(Team),
+    FreeKick(Side),
     /// Ball placement to the designated position (team frame, m).
-    BallPlacement(Team, Point2<f64>),
+    BallPlacement(Side, Point2<f64>),
     /// Running play: both teams may play the ball.
     Running,
 }
@@ -261,11 +94,11 @@ pub enum GameState {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Upcoming {
     /// A kickoff for the team.
-    Kickoff(Team),
+    Kickoff(Side),
     /// A penalty for the team.
-    Penalty(Team),
+    Penalty(Side),
     /// A free kick for the team.
-    FreeKick(Team),
+    FreeKick(Side),
     /// Force start.
     ForceStart,
     /// Anything else announced.
@@ -282,7 +115,7 @@ pub struct GameSituation {
     /// The current stage (`None` before the first referee message).
     pub stage: Option<Stage>,
     /// Who scored most recently (from a deprecated GOAL command or a score change).
-    pub last_goal: Option<Team>,
+    pub last_goal: Option<Side>,
     /// The last command that was not understood (an [`RefereeCommand::Unknown`] or an
     /// out-of-order NORMAL_START), kept for logging.
     pub last_ignored: Option<RefereeCommand>,
@@ -353,9 +186,9 @@ impl GameStateMachine {
         let scores = (r.our_score, r.their_score);
         if let Some((us, them)) = self.last_scores {
             if r.our_score > us {
-                self.situation.last_goal = Some(Team::Us);
+                self.situation.last_goal = Some(Side::Us);
             } else if r.their_score > them {
-                self.situation.last_goal = Some(Team::Them);
+                self.situation.last_goal = Some(Side::Them);
             }
         }
         self.last_scores = Some(scores);
@@ -365,7 +198,7 @@ impl GameStateMachine {
         self.last_counter = Some(r.command_counter);
         self.last_command = Some(r.command);
 
-        if r.stage.is_break() {
+        if is_break(r.stage) {
             self.situation.state = GameState::Halt;
             self.kick_reference = None;
             return;
@@ -388,9 +221,9 @@ impl GameStateMachine {
         self.transition(r.command, ours, r.designated_position.map(|p| side.field_to_team(p)));
     }
 
-    fn transition(&mut self, cmd: RefereeCommand, ours: TeamColor, target: Option<Point2<f64>>) {
+    fn transition(&mut self, cmd: RefereeCommand, ours: Team, target: Option<Point2<f64>>) {
         use RefereeCommand as C;
-        let team = |c: TeamColor| Team::of(c, ours);
+        let side = |t: Team| Side::of(t, ours);
         let prev = self.situation.state;
         let next = match cmd {
             C::Halt => GameState::Halt,
@@ -408,37 +241,24 @@ impl GameStateMachine {
                 }
             },
             C::ForceStart => GameState::Running,
-            C::PrepareKickoffYellow => GameState::PrepareKickoff(team(TeamColor::Yellow)),
-            C::PrepareKickoffBlue => GameState::PrepareKickoff(team(TeamColor::Blue)),
-            C::PreparePenaltyYellow => GameState::PreparePenalty(team(TeamColor::Yellow)),
-            C::PreparePenaltyBlue => GameState::PreparePenalty(team(TeamColor::Blue)),
-            C::DirectFreeYellow | C::IndirectFreeYellow => {
-                GameState::FreeKick(team(TeamColor::Yellow))
-            }
-            C::DirectFreeBlue | C::IndirectFreeBlue => GameState::FreeKick(team(TeamColor::Blue)),
-            C::TimeoutYellow | C::TimeoutBlue => GameState::Timeout,
-            C::GoalYellow => {
-                self.situation.last_goal = Some(team(TeamColor::Yellow));
+            C::PrepareKickoff(t) => GameState::PrepareKickoff(side(t)),
+            C::PreparePenalty(t) => GameState::PreparePenalty(side(t)),
+            C::DirectFree(t) | C::IndirectFree(t) => GameState::FreeKick(side(t)),
+            C::Timeout(_) => GameState::Timeout,
+            C::Goal(t) => {
+                self.situation.last_goal = Some(side(t));
                 GameState::Stop
             }
-            C::GoalBlue => {
-                self.situation.last_goal = Some(team(TeamColor::Blue));
-                GameState::Stop
-            }
-            C::BallPlacementYellow | C::BallPlacementBlue => {
-                let color =
-                    if cmd == C::BallPlacementYellow { TeamColor::Yellow } else { TeamColor::Blue };
-                match target {
-                    Some(p) if p.x.is_finite() && p.y.is_finite() => {
-                        GameState::BallPlacement(team(color), p)
-                    }
-                    // No usable target: behave as in stop.
-                    _ => {
-                        self.situation.last_ignored = Some(cmd);
-                        GameState::Stop
-                    }
+            C::BallPlacement(t) => match target {
+                Some(p) if p.x.is_finite() && p.y.is_finite() => {
+                    GameState::BallPlacement(side(t), p)
                 }
-            }
+                // No usable target: behave as in stop.
+                _ => {
+                    self.situation.last_ignored = Some(cmd);
+                    GameState::Stop
+                }
+            },
             C::Unknown(_) => {
                 self.situation.last_ignored = Some(cmd);
                 prev
@@ -473,16 +293,13 @@ impl GameStateMachine {
     }
 }
 
-fn upcoming_of(c: RefereeCommand, ours: TeamColor) -> Upcoming {
+fn upcoming_of(c: RefereeCommand, ours: Team) -> Upcoming {
     use RefereeCommand as C;
-    let team = |c: TeamColor| Team::of(c, ours);
+    let side = |t: Team| Side::of(t, ours);
     match c {
-        C::PrepareKickoffYellow => Upcoming::Kickoff(team(TeamColor::Yellow)),
-        C::PrepareKickoffBlue => Upcoming::Kickoff(team(TeamColor::Blue)),
-        C::PreparePenaltyYellow => Upcoming::Penalty(team(TeamColor::Yellow)),
-        C::PreparePenaltyBlue => Upcoming::Penalty(team(TeamColor::Blue)),
-        C::DirectFreeYellow | C::IndirectFreeYellow => Upcoming::FreeKick(team(TeamColor::Yellow)),
-        C::DirectFreeBlue | C::IndirectFreeBlue => Upcoming::FreeKick(team(TeamColor::Blue)),
+        C::PrepareKickoff(t) => Upcoming::Kickoff(side(t)),
+        C::PreparePenalty(t) => Upcoming::Penalty(side(t)),
+        C::DirectFree(t) | C::IndirectFree(t) => Upcoming::FreeKick(side(t)),
         C::ForceStart => Upcoming::ForceStart,
         _ => Upcoming::Other,
     }
@@ -492,6 +309,7 @@ fn upcoming_of(c: RefereeCommand, ours: TeamColor) -> Upcoming {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use smallsize_types::STAGES;
 
     fn input(command: RefereeCommand, counter: u32) -> RefereeInput {
         RefereeInput {
@@ -500,7 +318,7 @@ mod tests {
             next_command: None,
             stage: Stage::NormalFirstHalf,
             designated_position: Some(Point2::new(1.0, 2.0)),
-            our_color: TeamColor::Blue,
+            our_color: Team::Blue,
             our_goal_side: GoalSide::PositiveX,
             our_goalkeeper_id: Some(0),
             our_score: 0,
@@ -508,25 +326,69 @@ mod tests {
         }
     }
 
+    /// Every command the game controller knows, both colours for the team commands (the
+    /// proptest draws from these; indices past the end become `Unknown`).
+    const COMMANDS: [RefereeCommand; 18] = [
+        RefereeCommand::Halt,
+        RefereeCommand::Stop,
+        RefereeCommand::NormalStart,
+        RefereeCommand::ForceStart,
+        RefereeCommand::PrepareKickoff(Team::Yellow),
+        RefereeCommand::PrepareKickoff(Team::Blue),
+        RefereeCommand::PreparePenalty(Team::Yellow),
+        RefereeCommand::PreparePenalty(Team::Blue),
+        RefereeCommand::DirectFree(Team::Yellow),
+        RefereeCommand::DirectFree(Team::Blue),
+        RefereeCommand::IndirectFree(Team::Yellow),
+        RefereeCommand::IndirectFree(Team::Blue),
+        RefereeCommand::Timeout(Team::Yellow),
+        RefereeCommand::Timeout(Team::Blue),
+        RefereeCommand::Goal(Team::Yellow),
+        RefereeCommand::Goal(Team::Blue),
+        RefereeCommand::BallPlacement(Team::Yellow),
+        RefereeCommand::BallPlacement(Team::Blue),
+    ];
+
+    fn command_of(i: i32) -> RefereeCommand {
+        usize::try_from(i)
+            .ok()
+            .and_then(|i| COMMANDS.get(i).copied())
+            .unwrap_or(RefereeCommand::Unknown(i))
+    }
+
+    fn stage_of(i: i32) -> Stage {
+        usize::try_from(i).ok().and_then(|i| STAGES.get(i).copied()).unwrap_or(Stage::Unknown(i))
+    }
+
     #[test]
-    fn wire_values_round_trip() {
-        for v in -3..25 {
-            assert_eq!(RefereeCommand::from_wire(v).to_wire(), v);
-        }
-        assert_eq!(RefereeCommand::from_wire(10), RefereeCommand::IndirectFreeYellow);
-        assert_eq!(Stage::from_wire(13), Stage::PostGame);
-        assert_eq!(Stage::from_wire(99), Stage::Unknown(99));
+    fn commands_name_the_side_by_our_colour() {
+        // We are blue: a yellow free kick is theirs, a blue one ours.
+        let mut m = GameStateMachine::new();
+        m.update(Some(&input(RefereeCommand::IndirectFree(Team::Yellow), 1)), None);
+        assert_eq!(m.situation().state, GameState::FreeKick(Side::Them));
+        m.update(Some(&input(RefereeCommand::DirectFree(Team::Blue), 2)), None);
+        assert_eq!(m.situation().state, GameState::FreeKick(Side::Us));
+        let mut r = input(RefereeCommand::Goal(Team::Yellow), 3);
+        r.our_color = Team::Yellow;
+        m.update(Some(&r), None);
+        assert_eq!(m.situation().last_goal, Some(Side::Us));
+        assert_eq!(stage_of(13), Stage::PostGame);
+        assert_eq!(stage_of(99), Stage::Unknown(99));
+        assert_eq!(command_of(-3), RefereeCommand::Unknown(-3));
     }
 
     #[test]
     fn kickoff_becomes_running_after_five_centimetres() {
         let mut m = GameStateMachine::new();
-        m.update(Some(&input(RefereeCommand::PrepareKickoffBlue, 1)), Some(Point2::origin()));
-        assert_eq!(m.situation().state, GameState::PrepareKickoff(Team::Us));
+        m.update(
+            Some(&input(RefereeCommand::PrepareKickoff(Team::Blue), 1)),
+            Some(Point2::origin()),
+        );
+        assert_eq!(m.situation().state, GameState::PrepareKickoff(Side::Us));
         m.update(Some(&input(RefereeCommand::NormalStart, 2)), Some(Point2::origin()));
-        assert_eq!(m.situation().state, GameState::Kickoff(Team::Us));
+        assert_eq!(m.situation().state, GameState::Kickoff(Side::Us));
         m.update(Some(&input(RefereeCommand::NormalStart, 2)), Some(Point2::new(0.049, 0.0)));
-        assert_eq!(m.situation().state, GameState::Kickoff(Team::Us));
+        assert_eq!(m.situation().state, GameState::Kickoff(Side::Us));
         m.update(Some(&input(RefereeCommand::NormalStart, 2)), Some(Point2::new(0.051, 0.0)));
         assert_eq!(m.situation().state, GameState::Running);
     }
@@ -534,10 +396,10 @@ mod tests {
     #[test]
     fn placement_target_is_mirrored_into_the_team_frame() {
         let mut m = GameStateMachine::new();
-        m.update(Some(&input(RefereeCommand::BallPlacementYellow, 1)), None);
+        m.update(Some(&input(RefereeCommand::BallPlacement(Team::Yellow), 1)), None);
         assert_eq!(
             m.situation().state,
-            GameState::BallPlacement(Team::Them, Point2::new(-1.0, -2.0))
+            GameState::BallPlacement(Side::Them, Point2::new(-1.0, -2.0))
         );
     }
 
@@ -571,11 +433,11 @@ mod tests {
             let mut counter = 0;
             for (cmd, bump, stage, ball_far) in stream {
                 counter += bump;
-                let mut r = input(RefereeCommand::from_wire(cmd), counter);
-                r.stage = Stage::from_wire(stage);
+                let mut r = input(command_of(cmd), counter);
+                r.stage = stage_of(stage);
                 let ball = if ball_far { Point2::new(1.0, 0.0) } else { Point2::origin() };
                 let s = *m.update(Some(&r), Some(ball));
-                if r.stage.is_break() {
+                if is_break(r.stage) {
                     prop_assert_eq!(s.state, GameState::Halt);
                 }
             }

@@ -1,6 +1,6 @@
 //! Player roles (thesis §5.2, "player states") and which roles each game state needs.
 
-use crate::referee::{GameState, Team, Upcoming};
+use crate::referee::{GameState, Side, Upcoming};
 
 /// Position within a group of defenders or blockers, as seen from our goal looking at
 /// the ball.
@@ -74,9 +74,9 @@ pub fn roles_for(state: &GameState, upcoming: Option<Upcoming>, robots: usize) -
     let we_kick_next = matches!(
         upcoming,
         Some(
-            Upcoming::FreeKick(Team::Us)
-                | Upcoming::Kickoff(Team::Us)
-                | Upcoming::Penalty(Team::Us)
+            Upcoming::FreeKick(Side::Us)
+                | Upcoming::Kickoff(Side::Us)
+                | Upcoming::Penalty(Side::Us)
         )
     );
     // Field-player picks in priority order; repeated patterns fill big teams.
@@ -91,13 +91,13 @@ pub fn roles_for(state: &GameState, upcoming: Option<Upcoming>, robots: usize) -
     let defend_penalty: &[Pick] = &[Waiter; 10];
     let picks: &[Pick] = match state {
         GameState::Running
-        | GameState::FreeKick(Team::Us)
-        | GameState::PrepareKickoff(Team::Us)
-        | GameState::Kickoff(Team::Us) => attack,
+        | GameState::FreeKick(Side::Us)
+        | GameState::PrepareKickoff(Side::Us)
+        | GameState::Kickoff(Side::Us) => attack,
         GameState::Stop | GameState::Timeout if we_kick_next => attack,
-        GameState::BallPlacement(Team::Us, _) => placing,
-        GameState::PreparePenalty(Team::Us) | GameState::Penalty(Team::Us) => penalty,
-        GameState::PreparePenalty(Team::Them) | GameState::Penalty(Team::Them) => defend_penalty,
+        GameState::BallPlacement(Side::Us, _) => placing,
+        GameState::PreparePenalty(Side::Us) | GameState::Penalty(Side::Us) => penalty,
+        GameState::PreparePenalty(Side::Them) | GameState::Penalty(Side::Them) => defend_penalty,
         _ => guard,
     };
     let field = robots - 1;
@@ -176,22 +176,22 @@ mod tests {
             GameState::Stop,
             GameState::Timeout,
             GameState::Running,
-            GameState::PrepareKickoff(Team::Us),
-            GameState::PrepareKickoff(Team::Them),
-            GameState::Kickoff(Team::Us),
-            GameState::Kickoff(Team::Them),
-            GameState::PreparePenalty(Team::Us),
-            GameState::PreparePenalty(Team::Them),
-            GameState::Penalty(Team::Us),
-            GameState::Penalty(Team::Them),
-            GameState::FreeKick(Team::Us),
-            GameState::FreeKick(Team::Them),
-            GameState::BallPlacement(Team::Us, Point2::origin()),
-            GameState::BallPlacement(Team::Them, Point2::origin()),
+            GameState::PrepareKickoff(Side::Us),
+            GameState::PrepareKickoff(Side::Them),
+            GameState::Kickoff(Side::Us),
+            GameState::Kickoff(Side::Them),
+            GameState::PreparePenalty(Side::Us),
+            GameState::PreparePenalty(Side::Them),
+            GameState::Penalty(Side::Us),
+            GameState::Penalty(Side::Them),
+            GameState::FreeKick(Side::Us),
+            GameState::FreeKick(Side::Them),
+            GameState::BallPlacement(Side::Us, Point2::origin()),
+            GameState::BallPlacement(Side::Them, Point2::origin()),
         ];
         for s in states {
             for n in 0..=12 {
-                let roles = roles_for(&s, Some(Upcoming::FreeKick(Team::Us)), n);
+                let roles = roles_for(&s, Some(Upcoming::FreeKick(Side::Us)), n);
                 assert_eq!(roles.len(), n);
                 if s != GameState::Halt {
                     let mut sorted = roles.clone();

@@ -3,24 +3,21 @@
 use std::collections::BTreeMap;
 
 use nalgebra::{Isometry2, Point2, Vector2};
+use smallsize_types::{
+    BALL_RADIUS_M, FieldEnd, FieldGeometry, GoalSide, MAX_BALL_SPEED_MPS, ROBOT_RADIUS_M,
+    STOP_BALL_DISTANCE_M, STOP_SPEED_LIMIT_MPS, wrap_angle,
+};
 
 use crate::StrategyError;
 use crate::assignment::assign_min_cost;
-use crate::field::{FieldEnd, FieldGeometry, GoalSide, wrap_angle};
 use crate::formation::{
-    Circle, DefenderParams, Interval, ShotAnalysis, ball_blockers, behind_ball_pose, block_point,
-    carry_pose, defenders, defense_area_sub_destination, distance_to_segment, goalie_position,
-    keep_out_of_circle, keep_out_of_segment, shot_analysis,
+    DefenderParams, FormationCircle, Interval, ShotAnalysis, ball_blockers, behind_ball_pose,
+    block_point, carry_pose, defenders, defense_area_sub_destination, distance_to_segment,
+    goalie_position, keep_out_of_circle, keep_out_of_segment, shot_analysis,
 };
-use crate::referee::{GameSituation, GameState, GameStateMachine, RefereeInput, Team};
+use crate::referee::{GameSituation, GameState, GameStateMachine, RefereeInput, Side};
 use crate::roles::{Role, Slot, roles_for};
 
-/// Greatest ball speed the rules allow, m/s.
-pub const MAX_BALL_SPEED_MPS: f64 = 6.5;
-/// Greatest robot speed during stop the rules allow, m/s.
-pub const STOP_SPEED_LIMIT_MPS: f64 = 1.5;
-/// Least distance between robot and ball during stop the rules require, m.
-pub const STOP_BALL_DISTANCE_M: f64 = 0.5;
 /// Least distance from a penalty kick's ball (along `x`) for the other robots, m.
 pub const PENALTY_CLEARANCE_M: f64 = 1.0;
 /// Least distance from the opponent's defense area during stop, m.
@@ -68,8 +65,8 @@ impl StrategyConfig {
     pub fn new(field: FieldGeometry) -> Self {
         Self {
             field,
-            robot_radius_m: 0.09,
-            ball_radius_m: 0.0215,
+            robot_radius_m: ROBOT_RADIUS_M,
+            ball_radius_m: BALL_RADIUS_M,
             stop_keep_out_m: 0.65,
             defense_margin_m: 0.05,
             blocker_spacing_m: 0.22,
@@ -86,7 +83,7 @@ impl StrategyConfig {
 
     fn validate(&self) -> Result<(), StrategyError> {
         let checks: [(&'static str, f64, f64, f64); 13] = [
-            ("robot_radius_m", self.robot_radius_m, 1e-3, 0.09),
+            ("robot_radius_m", self.robot_radius_m, 1e-3, ROBOT_RADIUS_M),
             ("ball_radius_m", self.ball_radius_m, 0.0, 0.1),
             (
                 "stop_keep_out_m",
@@ -103,7 +100,7 @@ impl StrategyConfig {
             ("pass_speed_mps", self.pass_speed_mps, 1e-3, MAX_BALL_SPEED_MPS),
             ("stickiness_m", self.stickiness_m, 0.0, 10.0),
             ("goalie_advance_m", self.goalie_advance_m, 0.0, 2.0),
-            ("robot_radius_m", self.robot_radius_m, 1e-3, 0.09),
+            ("robot_radius_m", self.robot_radius_m, 1e-3, ROBOT_RADIUS_M),
         ];
         for (field, value, min, max) in checks {
             if !value.is_finite() {
@@ -119,7 +116,7 @@ impl StrategyConfig {
 
 /// One robot as the estimator sees it (field frame, SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RobotState {
+pub struct RobotView {
     /// Robot id (the pattern id vision reports).
     pub id: u32,
     /// Pose: position in m, heading in rad (counter-clockwise from +x).
@@ -130,7 +127,7 @@ pub struct RobotState {
 
 /// The ball (field frame, SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BallState {
+pub struct BallView {
     /// Position, m.
     pub position: Point2<f64>,
     /// Velocity, m/s.
@@ -141,11 +138,11 @@ pub struct BallState {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct WorldView {
     /// Our robots on the field.
-    pub ours: Vec<RobotState>,
+    pub ours: Vec<RobotView>,
     /// Opponent robots.
-    pub theirs: Vec<RobotState>,
+    pub theirs: Vec<RobotView>,
     /// The ball, if seen.
-    pub ball: Option<BallState>,
+    pub ball: Option<BallView>,
     /// Where the ball will cross our goal line, from the ball predictor (field frame, m),
     /// when it is coming at our goal.
     pub our_goal_line_crossing: Option<Point2<f64>>,
@@ -153,7 +150,7 @@ pub struct WorldView {
 
 /// A kick request.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Kick {
+pub enum KickIntent {
     /// Do not kick.
     None,
     /// Flat kick at the given ball speed, m/s (≤ 6.5).
@@ -181,7 +178,7 @@ pub struct RobotCommandIntent {
     /// (thesis §5.7), m.
     pub via: Option<Point2<f64>>,
     /// Kick request (armed: the robot kicks when the ball touches its kicker).
-    pub kick: Kick,
+    pub kick: KickIntent,
     /// Whether the dribbler spins.
     pub dribbler_on: bool,
     /// Speed limit, m/s (0 in halt, ≤ 1.5 in stop).
@@ -193,7 +190,7 @@ pub struct RobotCommandIntent {
 enum Keep {
     InField(f64),
     OutOfDefense(FieldEnd, f64),
-    OutOfDisc(Circle),
+    OutOfDisc(FormationCircle),
     OutOfCapsule(Point2<f64>, Point2<f64>, f64),
     XAtMost(f64),
     XAtLeast(f64),
@@ -220,7 +217,9 @@ impl Keep {
         match *self {
             Keep::InField(m) => field.clamp_to_field(p, m),
             Keep::OutOfDefense(end, m) => field.push_out_of_defense_area(p, end, m + PUSH),
-            Keep::OutOfDisc(c) => keep_out_of_circle(p, &Circle { radius: c.radius + PUSH, ..c }),
+            Keep::OutOfDisc(c) => {
+                keep_out_of_circle(p, &FormationCircle { radius: c.radius + PUSH, ..c })
+            }
             Keep::OutOfCapsule(a, b, r) => keep_out_of_segment(p, a, b, r + PUSH),
             Keep::XAtMost(x) => Point2::new(p.x.min(x), p.y),
             Keep::XAtLeast(x) => Point2::new(p.x.max(x), p.y),
@@ -271,7 +270,7 @@ struct Frame<'a> {
     situation: GameSituation,
     ball: Point2<f64>,
     ball_velocity: Vector2<f64>,
-    theirs: &'a [RobotState],
+    theirs: &'a [RobotView],
     crossing_y: Option<f64>,
     shot: ShotAnalysis,
     /// Defender positions for this frame's defender count, left to right.
@@ -344,11 +343,11 @@ impl Strategy {
             self.goalkeeper_id = r.our_goalkeeper_id;
         }
         let side = self.goal_side;
-        let finite_pose = |r: &RobotState| {
+        let finite_pose = |r: &RobotView| {
             let v = r.pose.translation.vector;
             v.x.is_finite() && v.y.is_finite() && r.pose.rotation.angle().is_finite()
         };
-        let to_team = |r: &RobotState| RobotState {
+        let to_team = |r: &RobotView| RobotView {
             id: r.id,
             pose: side.field_to_team_pose(r.pose),
             velocity: if r.velocity.iter().all(|v| v.is_finite()) {
@@ -357,14 +356,14 @@ impl Strategy {
                 Vector2::zeros()
             },
         };
-        let mut ours: Vec<RobotState> = Vec::new();
+        let mut ours: Vec<RobotView> = Vec::new();
         for r in world.ours.iter().filter(|r| finite_pose(r)) {
             if !ours.iter().any(|o| o.id == r.id) {
                 ours.push(to_team(r));
             }
         }
         ours.sort_by_key(|r| r.id);
-        let theirs: Vec<RobotState> =
+        let theirs: Vec<RobotView> =
             world.theirs.iter().filter(|r| finite_pose(r)).map(to_team).collect();
         let seen_ball = world
             .ball
@@ -385,9 +384,9 @@ impl Strategy {
         let field = cfg.field;
         let goal_x = field.goal_line_x(FieldEnd::Theirs);
         let mouth_half = field.goal_width() / 2.0 - cfg.ball_radius_m;
-        let obstacles: Vec<Circle> = theirs
+        let obstacles: Vec<FormationCircle> = theirs
             .iter()
-            .map(|r| Circle {
+            .map(|r| FormationCircle {
                 centre: Point2::from(r.pose.translation.vector),
                 radius: cfg.robot_radius_m + cfg.ball_radius_m,
             })
@@ -438,7 +437,7 @@ impl Strategy {
         let mut role_of: BTreeMap<u32, usize> = BTreeMap::new();
         let keeper_robot = self.goalkeeper_id.filter(|id| ours.iter().any(|r| r.id == *id));
         let keeper_role = roles.iter().position(|r| *r == Role::Goalkeeper);
-        let (free_robots, free_roles): (Vec<&RobotState>, Vec<usize>) =
+        let (free_robots, free_roles): (Vec<&RobotView>, Vec<usize>) =
             match (keeper_robot, keeper_role) {
                 (Some(k), Some(kr)) => {
                     role_of.insert(k, kr);
@@ -499,15 +498,15 @@ impl Strategy {
     fn track_double_touch(
         &mut self,
         state: &GameState,
-        ours: &[RobotState],
-        theirs: &[RobotState],
+        ours: &[RobotView],
+        theirs: &[RobotView],
         ball: Point2<f64>,
     ) {
         let was_our_set_piece = matches!(
             self.previous_state,
-            GameState::Kickoff(Team::Us)
-                | GameState::FreeKick(Team::Us)
-                | GameState::Penalty(Team::Us)
+            GameState::Kickoff(Side::Us)
+                | GameState::FreeKick(Side::Us)
+                | GameState::Penalty(Side::Us)
         );
         if was_our_set_piece && *state == GameState::Running {
             self.double_touch_kicker = self
@@ -553,7 +552,10 @@ impl Strategy {
         }
         let mut keeps = self.keeps(role, frame);
         keeps.extend(earlier.iter().map(|q| {
-            Keep::OutOfDisc(Circle { centre: Point2::from(q.translation.vector), radius: gap })
+            Keep::OutOfDisc(FormationCircle {
+                centre: Point2::from(q.translation.vector),
+                radius: gap,
+            })
         }));
         let q = legalize(&self.config.field, p, &keeps);
         Isometry2::new(q.coords, t.rotation.angle())
@@ -576,7 +578,7 @@ impl Strategy {
             state,
             GameState::Stop
                 | GameState::Timeout
-                | GameState::FreeKick(Team::Them)
+                | GameState::FreeKick(Side::Them)
                 | GameState::BallPlacement(..)
         );
         let their_margin =
@@ -585,37 +587,37 @@ impl Strategy {
             k.push(Keep::OutOfDefense(FieldEnd::Ours, r + cfg.defense_margin_m));
         }
         k.push(Keep::OutOfDefense(FieldEnd::Theirs, their_margin));
-        let ball_disc = Circle { centre: ball, radius: cfg.stop_keep_out_m };
+        let ball_disc = FormationCircle { centre: ball, radius: cfg.stop_keep_out_m };
         let may_touch = matches!(role, Role::BallFollower | Role::BallPlacer);
         match state {
-            GameState::Stop | GameState::Timeout | GameState::FreeKick(Team::Them) => {
+            GameState::Stop | GameState::Timeout | GameState::FreeKick(Side::Them) => {
                 k.push(Keep::OutOfDisc(ball_disc));
             }
             GameState::BallPlacement(team, target) => {
-                if !(team == Team::Us && role == Role::BallPlacer) {
+                if !(team == Side::Us && role == Role::BallPlacer) {
                     k.push(Keep::OutOfDisc(ball_disc));
                     k.push(Keep::OutOfCapsule(ball, target, cfg.stop_keep_out_m));
                 }
             }
             GameState::PrepareKickoff(team) | GameState::Kickoff(team) => {
-                let kicker = team == Team::Us && role == Role::BallFollower;
+                let kicker = team == Side::Us && role == Role::BallFollower;
                 if !kicker {
                     k.push(Keep::XAtMost(-r));
                     let radius = (field.center_circle_radius() + r + 0.02).max(cfg.stop_keep_out_m);
-                    k.push(Keep::OutOfDisc(Circle { centre: ball, radius }));
+                    k.push(Keep::OutOfDisc(FormationCircle { centre: ball, radius }));
                 }
             }
-            GameState::PreparePenalty(Team::Us) | GameState::Penalty(Team::Us) => {
+            GameState::PreparePenalty(Side::Us) | GameState::Penalty(Side::Us) => {
                 if !may_touch && !keeper {
                     k.push(Keep::XAtMost(ball.x - PENALTY_CLEARANCE_M - r - 0.02));
                 }
             }
-            GameState::PreparePenalty(Team::Them) | GameState::Penalty(Team::Them) => {
+            GameState::PreparePenalty(Side::Them) | GameState::Penalty(Side::Them) => {
                 if !keeper {
                     k.push(Keep::XAtLeast(ball.x + PENALTY_CLEARANCE_M + r + 0.02));
                 }
             }
-            GameState::FreeKick(Team::Us) | GameState::Running | GameState::Halt => {}
+            GameState::FreeKick(Side::Us) | GameState::Running | GameState::Halt => {}
         }
         k
     }
@@ -642,10 +644,10 @@ impl Strategy {
         let (l, w) = (f.length(), f.width());
         let s = if frame.ball.y >= 0.0 { 1.0 } else { -1.0 };
         let state = frame.situation.state;
-        let attack = matches!(state, GameState::Running | GameState::FreeKick(Team::Us))
+        let attack = matches!(state, GameState::Running | GameState::FreeKick(Side::Us))
             || matches!(
                 frame.situation.upcoming,
-                Some(crate::referee::Upcoming::FreeKick(Team::Us))
+                Some(crate::referee::Upcoming::FreeKick(Side::Us))
             );
         let table_attack = [(0.25, -0.25), (0.25, 0.25), (0.1, 0.0), (0.35, -0.05), (0.05, -0.35)];
         let table_home = [(-0.15, -0.3), (-0.15, 0.3), (-0.2, 0.0), (-0.3, -0.35), (-0.3, 0.35)];
@@ -672,12 +674,12 @@ impl Strategy {
                 let mut p = goalie_position(field, ball, frame.crossing_y, r, cfg.goalie_advance_m);
                 if matches!(
                     state,
-                    GameState::PreparePenalty(Team::Them) | GameState::Penalty(Team::Them)
+                    GameState::PreparePenalty(Side::Them) | GameState::Penalty(Side::Them)
                 ) {
                     // The keeper touches its goal line until the penalty is kicked.
                     p.x = field.goal_line_x(FieldEnd::Ours) + 0.5 * r;
                 }
-                let clear = matches!(state, GameState::Running | GameState::FreeKick(Team::Us))
+                let clear = matches!(state, GameState::Running | GameState::FreeKick(Side::Us))
                     && field.in_defense_area(ball, FieldEnd::Ours, 0.0)
                     && frame.ball_velocity.norm() < 0.5;
                 if clear {
@@ -711,8 +713,8 @@ impl Strategy {
                     GameState::PreparePenalty(team) | GameState::Penalty(team) => {
                         let n = Self::group_count(roles, |r| matches!(r, Role::BallWaiter(_)));
                         let x = match team {
-                            Team::Us => ball.x - PENALTY_CLEARANCE_M - r - 0.1,
-                            Team::Them => ball.x + PENALTY_CLEARANCE_M + r + 0.1,
+                            Side::Us => ball.x - PENALTY_CLEARANCE_M - r - 0.1,
+                            Side::Them => ball.x + PENALTY_CLEARANCE_M + r + 0.1,
                         };
                         Point2::new(x, (i as f64 - (n as f64 - 1.0) / 2.0) * 0.3)
                     }
@@ -726,7 +728,7 @@ impl Strategy {
                     .iter()
                     .min_by(|a, b| dist(a, ball).total_cmp(&dist(b, ball)))
                     .map(|r| r.id);
-                let mut threats: Vec<&RobotState> = frame
+                let mut threats: Vec<&RobotView> = frame
                     .theirs
                     .iter()
                     .filter(|o| Some(o.id) != carrier)
@@ -760,7 +762,7 @@ impl Strategy {
     /// dribbler and speed decisions that depend on where this robot is.
     fn intent(
         &self,
-        robot: &RobotState,
+        robot: &RobotView,
         role: Role,
         target: Isometry2<f64>,
         frame: &Frame,
@@ -776,15 +778,15 @@ impl Strategy {
             matches!(state, GameState::Stop | GameState::Timeout | GameState::BallPlacement(..));
         let mut max_speed = if stop_like { cfg.stop_speed_limit_mps } else { cfg.max_speed_mps };
         let mut target = target;
-        let mut kick = Kick::None;
+        let mut kick = KickIntent::None;
         let mut dribbler_on = false;
         let contact = r + cfg.ball_radius_m;
         let may_kick = matches!(
             state,
             GameState::Running
-                | GameState::FreeKick(Team::Us)
-                | GameState::Kickoff(Team::Us)
-                | GameState::Penalty(Team::Us)
+                | GameState::FreeKick(Side::Us)
+                | GameState::Kickoff(Side::Us)
+                | GameState::Penalty(Side::Us)
         );
         match role {
             Role::Halted => {
@@ -793,7 +795,7 @@ impl Strategy {
                     role,
                     target: robot.pose,
                     via: None,
-                    kick: Kick::None,
+                    kick: KickIntent::None,
                     dribbler_on: false,
                     max_speed_mps: 0.0,
                 };
@@ -823,9 +825,9 @@ impl Strategy {
                             .iter()
                             .any(|o| distance_to_segment(pos(o), ball, aim) < contact + 0.05);
                         kick = if kind == AimKind::Shot || !blocked {
-                            Kick::Flat { speed_mps: speed }
+                            KickIntent::Flat { speed_mps: speed }
                         } else {
-                            Kick::Chip { speed_mps: speed }
+                            KickIntent::Chip { speed_mps: speed }
                         };
                     }
                 }
@@ -839,7 +841,8 @@ impl Strategy {
                 let (pose, ready) = approach(ball, aim, contact, here, robot.pose.rotation.angle());
                 target = pose;
                 if ready {
-                    kick = Kick::Chip { speed_mps: cfg.pass_speed_mps.min(MAX_BALL_SPEED_MPS) };
+                    kick =
+                        KickIntent::Chip { speed_mps: cfg.pass_speed_mps.min(MAX_BALL_SPEED_MPS) };
                 }
             }
             Role::BallPlacer => {
@@ -898,11 +901,11 @@ enum AimKind {
     Clear,
 }
 
-fn pos(r: &RobotState) -> Point2<f64> {
+fn pos(r: &RobotView) -> Point2<f64> {
     Point2::from(r.pose.translation.vector)
 }
 
-fn dist(r: &RobotState, p: Point2<f64>) -> f64 {
+fn dist(r: &RobotView, p: Point2<f64>) -> f64 {
     (pos(r) - p).norm()
 }
 

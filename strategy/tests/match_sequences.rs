@@ -6,6 +6,10 @@ mod common;
 use common::*;
 use nalgebra::{Isometry2, Point2, Vector2};
 use smallsize_strategy::*;
+use smallsize_types::{
+    FieldEnd, FieldGeometry, GoalSide, RefereeCommand, STOP_BALL_DISTANCE_M, STOP_SPEED_LIMIT_MPS,
+    Stage, Team,
+};
 
 struct Match {
     strategy: Strategy,
@@ -49,7 +53,7 @@ impl Match {
 
     fn ball_team(&mut self, p: Point2<f64>) {
         self.world.ball =
-            Some(BallState { position: self.side.team_to_field(p), velocity: Vector2::zeros() });
+            Some(BallView { position: self.side.team_to_field(p), velocity: Vector2::zeros() });
     }
 
     fn ball_field(&self) -> Point2<f64> {
@@ -80,7 +84,7 @@ fn halt_sequence_stops_every_robot() {
     let mut m = Match::new(FieldGeometry::division_b(), GoalSide::NegativeX, 6);
     let out = m.frame();
     assert_eq!(m.state(), GameState::Halt);
-    assert!(out.iter().all(|i| i.max_speed_mps == 0.0 && i.kick == Kick::None));
+    assert!(out.iter().all(|i| i.max_speed_mps == 0.0 && i.kick == KickIntent::None));
     m.command(RefereeCommand::Stop);
     m.command(RefereeCommand::ForceStart);
     assert_eq!(m.state(), GameState::Running);
@@ -137,8 +141,8 @@ fn kickoff_sequence_ours_then_running() {
     let side = GoalSide::PositiveX;
     let mut m = Match::new(FieldGeometry::division_b(), side, 6);
     m.command(RefereeCommand::Stop);
-    let out = m.command(RefereeCommand::PrepareKickoffBlue);
-    assert_eq!(m.state(), GameState::PrepareKickoff(Team::Us));
+    let out = m.command(RefereeCommand::PrepareKickoff(Team::Blue));
+    assert_eq!(m.state(), GameState::PrepareKickoff(Side::Us));
     assert!(roles(&out).contains(&Role::BallFollower));
     for i in &out {
         let p = team_target(i, side);
@@ -148,16 +152,16 @@ fn kickoff_sequence_ours_then_running() {
                 p.coords.norm() >= m.field.center_circle_radius() + m.cfg.robot_radius_m - 1e-9
             );
         }
-        assert_eq!(i.kick, Kick::None);
+        assert_eq!(i.kick, KickIntent::None);
     }
     let out = m.settle(3);
     let kicker = out.iter().find(|i| i.role == Role::BallFollower).unwrap().robot_id;
     m.command(RefereeCommand::NormalStart);
-    assert_eq!(m.state(), GameState::Kickoff(Team::Us));
+    assert_eq!(m.state(), GameState::Kickoff(Side::Us));
     let out = m.settle(3);
     let k = out.iter().find(|i| i.robot_id == kicker).unwrap();
     assert_eq!(k.role, Role::BallFollower);
-    assert!(matches!(k.kick, Kick::Flat { .. }), "kicker lined up should kick: {k:?}");
+    assert!(matches!(k.kick, KickIntent::Flat { .. }), "kicker lined up should kick: {k:?}");
     // The ball travels 6 cm: running play; the kicker may not touch it again.
     m.ball_team(Point2::new(0.06, 0.0));
     let out = m.frame();
@@ -171,8 +175,8 @@ fn kickoff_sequence_theirs_keeps_out_of_the_centre_circle() {
     let side = GoalSide::NegativeX;
     let mut m = Match::new(FieldGeometry::division_a(), side, 11);
     m.command(RefereeCommand::Stop);
-    let out = m.command(RefereeCommand::PrepareKickoffYellow);
-    assert_eq!(m.state(), GameState::PrepareKickoff(Team::Them));
+    let out = m.command(RefereeCommand::PrepareKickoff(Team::Yellow));
+    assert_eq!(m.state(), GameState::PrepareKickoff(Side::Them));
     assert!(!roles(&out).contains(&Role::BallFollower));
     for i in &out {
         let p = team_target(i, side);
@@ -180,10 +184,10 @@ fn kickoff_sequence_theirs_keeps_out_of_the_centre_circle() {
         assert!(p.coords.norm() >= m.field.center_circle_radius() + m.cfg.robot_radius_m - 1e-9);
     }
     m.command(RefereeCommand::NormalStart);
-    assert_eq!(m.state(), GameState::Kickoff(Team::Them));
+    assert_eq!(m.state(), GameState::Kickoff(Side::Them));
     m.ball_team(Point2::new(0.0, 0.04));
     m.frame();
-    assert_eq!(m.state(), GameState::Kickoff(Team::Them));
+    assert_eq!(m.state(), GameState::Kickoff(Side::Them));
     m.ball_team(Point2::new(0.0, 0.051));
     m.frame();
     assert_eq!(m.state(), GameState::Running);
@@ -196,18 +200,18 @@ fn free_kick_sequence_theirs_then_ours() {
     m.command(RefereeCommand::ForceStart);
     // Ball out over the touch line: stop, announcing their free kick.
     m.ball_team(Point2::new(-1.0, 2.9));
-    m.last.next_command = Some(RefereeCommand::DirectFreeYellow);
+    m.last.next_command = Some(RefereeCommand::DirectFree(Team::Yellow));
     m.command(RefereeCommand::Stop);
-    assert_eq!(m.strategy.situation().upcoming, Some(Upcoming::FreeKick(Team::Them)));
-    let out = m.command(RefereeCommand::DirectFreeYellow);
-    assert_eq!(m.state(), GameState::FreeKick(Team::Them));
+    assert_eq!(m.strategy.situation().upcoming, Some(Upcoming::FreeKick(Side::Them)));
+    let out = m.command(RefereeCommand::DirectFree(Team::Yellow));
+    assert_eq!(m.state(), GameState::FreeKick(Side::Them));
     let ball = side.field_to_team(m.ball_field());
     for i in &out {
         assert!(
             (team_target(i, side) - ball).norm()
                 >= STOP_BALL_DISTANCE_M + m.cfg.robot_radius_m - 1e-6
         );
-        assert_eq!(i.kick, Kick::None);
+        assert_eq!(i.kick, KickIntent::None);
     }
     assert!(roles(&out).contains(&Role::BallBlocker(Slot::Middle)));
     m.ball_team(Point2::new(-0.9, 2.9));
@@ -215,16 +219,16 @@ fn free_kick_sequence_theirs_then_ours() {
     assert_eq!(m.state(), GameState::Running);
 
     // Our (deprecated indirect) free kick: the follower lines up and kicks.
-    m.last.next_command = Some(RefereeCommand::IndirectFreeBlue);
+    m.last.next_command = Some(RefereeCommand::IndirectFree(Team::Blue));
     let out = m.command(RefereeCommand::Stop);
     assert!(roles(&out).contains(&Role::BallFollower));
     check_stop(&m.cfg, side, m.ball_field(), &out);
     m.last.next_command = None;
-    m.command(RefereeCommand::IndirectFreeBlue);
-    assert_eq!(m.state(), GameState::FreeKick(Team::Us));
+    m.command(RefereeCommand::IndirectFree(Team::Blue));
+    assert_eq!(m.state(), GameState::FreeKick(Side::Us));
     let out = m.settle(4);
     let f = out.iter().find(|i| i.role == Role::BallFollower).unwrap();
-    assert!(matches!(f.kick, Kick::Flat { .. } | Kick::Chip { .. }), "{f:?}");
+    assert!(matches!(f.kick, KickIntent::Flat { .. } | KickIntent::Chip { .. }), "{f:?}");
 }
 
 #[test]
@@ -234,19 +238,19 @@ fn goal_sequence_records_the_scorer_and_restarts() {
     m.command(RefereeCommand::ForceStart);
     // Modern game controller: STOP with a new score, next command their kickoff.
     m.last.our_score = 1;
-    m.last.next_command = Some(RefereeCommand::PrepareKickoffYellow);
+    m.last.next_command = Some(RefereeCommand::PrepareKickoff(Team::Yellow));
     m.ball_team(Point2::new(4.4, 0.2));
     let out = m.command(RefereeCommand::Stop);
     assert_eq!(m.state(), GameState::Stop);
-    assert_eq!(m.strategy.situation().last_goal, Some(Team::Us));
+    assert_eq!(m.strategy.situation().last_goal, Some(Side::Us));
     check_stop(&m.cfg, side, m.ball_field(), &out);
     // Deprecated GOAL command from an old referee box.
-    m.command(RefereeCommand::GoalYellow);
+    m.command(RefereeCommand::Goal(Team::Yellow));
     assert_eq!(m.state(), GameState::Stop);
-    assert_eq!(m.strategy.situation().last_goal, Some(Team::Them));
+    assert_eq!(m.strategy.situation().last_goal, Some(Side::Them));
     m.ball_team(Point2::origin());
-    m.command(RefereeCommand::PrepareKickoffYellow);
-    assert_eq!(m.state(), GameState::PrepareKickoff(Team::Them));
+    m.command(RefereeCommand::PrepareKickoff(Team::Yellow));
+    assert_eq!(m.state(), GameState::PrepareKickoff(Side::Them));
 }
 
 #[test]
@@ -258,8 +262,8 @@ fn ball_placement_sequence_theirs_and_ours() {
     let target = Point2::new(-2.0, 1.0);
     m.ball_team(Point2::new(0.5, -1.0));
     m.last.designated_position = Some(side.team_to_field(target));
-    let out = m.command(RefereeCommand::BallPlacementYellow);
-    assert_eq!(m.state(), GameState::BallPlacement(Team::Them, target));
+    let out = m.command(RefereeCommand::BallPlacement(Team::Yellow));
+    assert_eq!(m.state(), GameState::BallPlacement(Side::Them, target));
     for i in &out {
         let p = team_target(i, side);
         assert!(
@@ -270,9 +274,9 @@ fn ball_placement_sequence_theirs_and_ours() {
         assert!(i.max_speed_mps <= STOP_SPEED_LIMIT_MPS);
     }
     // Ours: one placer approaches from behind, carries the ball with the dribbler.
-    m.last.next_command = Some(RefereeCommand::DirectFreeBlue);
-    let out = m.command(RefereeCommand::BallPlacementBlue);
-    assert_eq!(m.state(), GameState::BallPlacement(Team::Us, target));
+    m.last.next_command = Some(RefereeCommand::DirectFree(Team::Blue));
+    let out = m.command(RefereeCommand::BallPlacement(Team::Blue));
+    assert_eq!(m.state(), GameState::BallPlacement(Side::Us, target));
     let placer = out.iter().find(|i| i.role == Role::BallPlacer).unwrap().robot_id;
     for i in out.iter().filter(|i| i.robot_id != placer) {
         assert!(
@@ -299,8 +303,8 @@ fn ball_placement_sequence_theirs_and_ours() {
     assert!(!p.dribbler_on);
     assert!((team_target(p, side) - target).norm() > 0.5);
     // Then the announced free kick.
-    m.command(RefereeCommand::DirectFreeBlue);
-    assert_eq!(m.state(), GameState::FreeKick(Team::Us));
+    m.command(RefereeCommand::DirectFree(Team::Blue));
+    assert_eq!(m.state(), GameState::FreeKick(Side::Us));
 }
 
 #[test]
@@ -312,8 +316,8 @@ fn penalty_sequence_theirs_then_ours() {
     // Their penalty at our goal.
     let mark = Point2::new(field.goal_line_x(FieldEnd::Ours) + 6.0, 0.0);
     m.ball_team(mark);
-    let out = m.command(RefereeCommand::PreparePenaltyYellow);
-    assert_eq!(m.state(), GameState::PreparePenalty(Team::Them));
+    let out = m.command(RefereeCommand::PreparePenalty(Team::Yellow));
+    assert_eq!(m.state(), GameState::PreparePenalty(Side::Them));
     for i in &out {
         let p = team_target(i, side);
         if i.role == Role::Goalkeeper {
@@ -327,7 +331,7 @@ fn penalty_sequence_theirs_then_ours() {
         }
     }
     m.command(RefereeCommand::NormalStart);
-    assert_eq!(m.state(), GameState::Penalty(Team::Them));
+    assert_eq!(m.state(), GameState::Penalty(Side::Them));
     m.ball_team(mark + Vector2::new(-0.2, 0.0));
     m.frame();
     assert_eq!(m.state(), GameState::Running);
@@ -336,8 +340,8 @@ fn penalty_sequence_theirs_then_ours() {
     m.command(RefereeCommand::Stop);
     let mark = Point2::new(field.goal_line_x(FieldEnd::Theirs) - 6.0, 0.0);
     m.ball_team(mark);
-    let out = m.command(RefereeCommand::PreparePenaltyBlue);
-    assert_eq!(m.state(), GameState::PreparePenalty(Team::Us));
+    let out = m.command(RefereeCommand::PreparePenalty(Team::Blue));
+    assert_eq!(m.state(), GameState::PreparePenalty(Side::Us));
     let r = roles(&out);
     assert!(r.contains(&Role::BallFollower));
     for i in out.iter().filter(|i| !matches!(i.role, Role::BallFollower | Role::Goalkeeper)) {
@@ -346,16 +350,16 @@ fn penalty_sequence_theirs_then_ours() {
         );
     }
     m.command(RefereeCommand::NormalStart);
-    assert_eq!(m.state(), GameState::Penalty(Team::Us));
+    assert_eq!(m.state(), GameState::Penalty(Side::Us));
     let out = m.settle(4);
     let f = out.iter().find(|i| i.role == Role::BallFollower).unwrap();
-    assert!(matches!(f.kick, Kick::Flat { .. }), "{f:?}");
+    assert!(matches!(f.kick, KickIntent::Flat { .. }), "{f:?}");
 }
 
 #[test]
 fn timeout_and_unknown_commands() {
     let mut m = Match::new(FieldGeometry::division_a(), GoalSide::NegativeX, 11);
-    let out = m.command(RefereeCommand::TimeoutBlue);
+    let out = m.command(RefereeCommand::Timeout(Team::Blue));
     assert_eq!(m.state(), GameState::Timeout);
     check_stop(&m.cfg, GoalSide::NegativeX, m.ball_field(), &out);
     m.command(RefereeCommand::Unknown(99));

@@ -9,6 +9,7 @@ use nalgebra::{Isometry2, Point2, Vector2};
 use proptest::prelude::*;
 use smallsize_strategy::Strategy;
 use smallsize_strategy::*;
+use smallsize_types::{FieldGeometry, GoalSide, RefereeCommand, STOP_SPEED_LIMIT_MPS, Team};
 
 fn field_of(i: usize) -> FieldGeometry {
     [FieldGeometry::robocup_2013(), FieldGeometry::division_a(), FieldGeometry::division_b()][i]
@@ -17,9 +18,9 @@ fn field_of(i: usize) -> FieldGeometry {
 /// Commands that leave the strategy in a state with ball keep-out for us.
 const KEEP_OUT: [RefereeCommand; 4] = [
     RefereeCommand::Stop,
-    RefereeCommand::DirectFreeYellow,
-    RefereeCommand::TimeoutYellow,
-    RefereeCommand::BallPlacementYellow,
+    RefereeCommand::DirectFree(Team::Yellow),
+    RefereeCommand::Timeout(Team::Yellow),
+    RefereeCommand::BallPlacement(Team::Yellow),
 ];
 
 proptest! {
@@ -42,17 +43,17 @@ proptest! {
         let (hl, hw) = (field.length() / 2.0, field.width() / 2.0);
         let ball = Point2::new(ball.0 * hl, ball.1 * hw);
         let world = WorldView {
-            ours: ours.iter().enumerate().map(|(id, &(x, y, a))| RobotState {
+            ours: ours.iter().enumerate().map(|(id, &(x, y, a))| RobotView {
                 id: id as u32,
                 pose: Isometry2::new(Vector2::new(x * hl, y * hw), a),
                 velocity: Vector2::zeros(),
             }).collect(),
-            theirs: theirs.iter().enumerate().map(|(id, &(x, y))| RobotState {
+            theirs: theirs.iter().enumerate().map(|(id, &(x, y))| RobotView {
                 id: id as u32,
                 pose: Isometry2::new(Vector2::new(x * hl, y * hw), 0.0),
                 velocity: Vector2::zeros(),
             }).collect(),
-            ball: Some(BallState { position: ball, velocity: Vector2::zeros() }),
+            ball: Some(BallView { position: ball, velocity: Vector2::zeros() }),
             our_goal_line_crossing: None,
         };
         let mut r = referee(KEEP_OUT[cmd], 1, side);
@@ -62,10 +63,10 @@ proptest! {
         prop_assert_eq!(out.len(), ours.len());
         check_always(&field, &cfg, side, &out);
         check_keep_out(&cfg, side, ball, &out);
-        if KEEP_OUT[cmd] != RefereeCommand::DirectFreeYellow {
+        if KEEP_OUT[cmd] != RefereeCommand::DirectFree(Team::Yellow) {
             prop_assert!(out.iter().all(|i| i.max_speed_mps <= STOP_SPEED_LIMIT_MPS));
         }
-        if KEEP_OUT[cmd] == RefereeCommand::BallPlacementYellow {
+        if KEEP_OUT[cmd] == RefereeCommand::BallPlacement(Team::Yellow) {
             for i in &out {
                 let p = Point2::from(i.target.translation.vector);
                 prop_assert!(distance_to_segment(p, ball, target) >= cfg.stop_keep_out_m - 1e-6);
@@ -87,7 +88,7 @@ fn non_finite_input_is_ignored_not_a_panic() {
     let mut w = world(&field, GoalSide::NegativeX, 6, Point2::origin());
     w.ours[2].pose = Isometry2::new(Vector2::new(f64::NAN, 0.0), 0.0);
     w.theirs[1].pose = Isometry2::new(Vector2::new(f64::INFINITY, 0.0), 0.0);
-    w.ball = Some(BallState { position: Point2::new(f64::NAN, 1.0), velocity: Vector2::zeros() });
+    w.ball = Some(BallView { position: Point2::new(f64::NAN, 1.0), velocity: Vector2::zeros() });
     w.our_goal_line_crossing = Some(Point2::new(-4.5, f64::NAN));
     let out = s.update(&w, Some(&referee(RefereeCommand::ForceStart, 1, GoalSide::NegativeX)));
     assert_eq!(out.len(), 5);
@@ -129,7 +130,7 @@ fn shot_avoids_a_keeper_in_the_goal() {
     let mut s = Strategy::new(StrategyConfig::new(field)).unwrap();
     let ball = Point2::new(2.5, 0.0);
     let mut w = world(&field, side, 6, ball);
-    w.theirs = vec![RobotState {
+    w.theirs = vec![RobotView {
         id: 0,
         pose: Isometry2::new(Vector2::new(4.4, 0.2), 0.0),
         velocity: Vector2::zeros(),

@@ -3,6 +3,10 @@
 
 use nalgebra::{Isometry2, Point2, Vector2};
 use smallsize_strategy::*;
+use smallsize_types::{
+    FieldEnd, FieldGeometry, GoalSide, MAX_BALL_SPEED_MPS, RefereeCommand, STOP_BALL_DISTANCE_M,
+    STOP_SPEED_LIMIT_MPS, Stage, Team,
+};
 
 /// A referee message for blue (us) with the given command.
 pub fn referee(command: RefereeCommand, counter: u32, side: GoalSide) -> RefereeInput {
@@ -12,7 +16,7 @@ pub fn referee(command: RefereeCommand, counter: u32, side: GoalSide) -> Referee
         next_command: None,
         stage: Stage::NormalFirstHalf,
         designated_position: None,
-        our_color: TeamColor::Blue,
+        our_color: Team::Blue,
         our_goal_side: side,
         our_goalkeeper_id: Some(0),
         our_score: 0,
@@ -32,20 +36,20 @@ pub fn world(field: &FieldGeometry, side: GoalSide, n: u32, ball: Point2<f64>) -
                 -l * 0.4 + 0.35 * (id % 4) as f64,
                 -w * 0.3 + 0.55 * (id / 4) as f64 + 0.1 * id as f64,
             ));
-            RobotState { id, pose: Isometry2::new(p.coords, 0.0), velocity: Vector2::zeros() }
+            RobotView { id, pose: Isometry2::new(p.coords, 0.0), velocity: Vector2::zeros() }
         })
         .collect();
     let theirs = (0..n)
         .map(|id| {
             let p =
                 team(Point2::new(l * 0.3 - 0.4 * (id % 3) as f64, -w * 0.35 + 0.6 * id as f64 % w));
-            RobotState { id, pose: Isometry2::new(p.coords, 3.1), velocity: Vector2::zeros() }
+            RobotView { id, pose: Isometry2::new(p.coords, 3.1), velocity: Vector2::zeros() }
         })
         .collect();
     WorldView {
         ours,
         theirs,
-        ball: Some(BallState { position: ball, velocity: Vector2::zeros() }),
+        ball: Some(BallView { position: ball, velocity: Vector2::zeros() }),
         our_goal_line_crossing: None,
     }
 }
@@ -82,10 +86,10 @@ pub fn check_always(
             }
         }
         match i.kick {
-            Kick::Flat { speed_mps } | Kick::Chip { speed_mps } => {
+            KickIntent::Flat { speed_mps } | KickIntent::Chip { speed_mps } => {
                 assert!(speed_mps > 0.0 && speed_mps <= MAX_BALL_SPEED_MPS)
             }
-            Kick::None => {}
+            KickIntent::None => {}
         }
     }
 }
@@ -105,7 +109,7 @@ pub fn check_keep_out(
             "{:?} at {p} too close to the ball {ball}",
             i.role
         );
-        assert_eq!(i.kick, Kick::None);
+        assert_eq!(i.kick, KickIntent::None);
     }
 }
 

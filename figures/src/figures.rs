@@ -1,4 +1,4 @@
-//! `smallsize figures`: the thesis's figures regenerated as SVG from the crates' code.
+//! The thesis's figures regenerated as SVG from the crates' code (`smallsize figures`).
 //!
 //! | file | thesis | data |
 //! |---|---|---|
@@ -13,28 +13,42 @@
 //! settling times, tree sizes, formation checks).
 
 use std::f64::consts::{PI, TAU};
-use std::path::Path;
 
-use anyhow::{Context, Result};
 use nalgebra::{Isometry2, Point2, Vector2};
 use serde_json::{Value, json};
 use smallsize_estimation::{
-    BallSample, DelayCompensator, DelaySystem, FieldVelocity as EstVel, GainSchedule, Pose,
-    PoseNoise, thesis_line_fit,
+    BallSample, DelayCompensator, DelaySystem, GainSchedule, PoseNoise, thesis_line_fit,
 };
-use smallsize_kinematics::{
-    BodyVelocity, FieldVelocity, PoseController, RobotGeometry, field_to_robot, robot_to_field,
-};
+use smallsize_kinematics::{PoseController, RobotGeometry, field_to_robot, robot_to_field};
 use smallsize_motor::{Deceleration, Rpm, StepExperiment, settling_time_s};
-use smallsize_planning::{Algorithm, Field, Planner, PlannerConfig, WaypointCache, World};
-use smallsize_protocol::{CameraMerger, Team};
-use smallsize_sim::{RobotCommand, SimConfig, Simulator, Teleport};
+use smallsize_planning::{Algorithm, Planner, PlannerConfig, WaypointCache, World};
+use smallsize_protocol::CameraMerger;
+use smallsize_sim::{SimCommand, SimConfig, Simulator, Teleport};
 use smallsize_strategy::{
-    Circle, DefenderParams, FieldEnd, FieldGeometry, Interval, ball_blockers, behind_ball_pose,
+    DefenderParams, FormationCircle, Interval, ball_blockers, behind_ball_pose,
     circle_tangent_points, defenders, defense_area_sub_destination, goalie_position, shot_analysis,
 };
+use smallsize_types::{BodyVelocity, FieldEnd, FieldGeometry, FieldVelocity, Pose, Team};
 
 use crate::svg::{Canvas, Plot, Series};
+
+/// Why a figure could not be drawn (a crate refused its inputs, or a run went wrong).
+pub type FigureError = Box<dyn std::error::Error + Send + Sync>;
+type Result<T, E = FigureError> = std::result::Result<T, E>;
+
+/// Every figure as `(file name, SVG text)`, and the numbers they show (`figures.json`).
+#[derive(Debug, Clone)]
+pub struct Figures {
+    /// `(file name, SVG document)` per figure, in drawing order.
+    pub files: Vec<(String, String)>,
+    /// The numbers the figures show, keyed by chapter.
+    pub numbers: Value,
+}
+
+/// A `FigureError` with a message.
+fn fail(message: &str) -> FigureError {
+    message.into()
+}
 
 /// Delays of fig. 6.3, frames.
 pub const DELAYS: [u32; 4] = [0, 4, 8, 15];
@@ -65,21 +79,23 @@ const ROBOT_R: f64 = 0.09;
 const BALL_R: f64 = 0.0215;
 const COLORS: [&str; 4] = ["#1b5e20", "#1565c0", "#ef6c00", "#c62828"];
 
-/// Writes every figure into `dir` (created if needed) and returns the numbers.
-pub fn figures(dir: &Path) -> Result<Value> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+/// Draws every figure (pure: nothing is written; the binary writes the files and
+/// `figures.json`).
+///
+/// # Errors
+/// A crate that refuses the figure's inputs, or a simulated run that loses its robot.
+pub fn figures() -> Result<Figures> {
+    let files = std::cell::RefCell::new(Vec::new());
     let write = |name: &str, svg: String| -> Result<()> {
-        let path = dir.join(name);
-        std::fs::write(&path, svg).with_context(|| format!("cannot write {}", path.display()))
+        files.borrow_mut().push((name.to_string(), svg));
+        Ok(())
     };
     let mut numbers = serde_json::Map::new();
     numbers.insert("delay".into(), delay_figures(&write)?);
     numbers.insert("motor".into(), motor_figures(&write)?);
     numbers.insert("planner".into(), planner_figures(&write)?);
     numbers.insert("formations".into(), formation_figures(&write)?);
-    let numbers = Value::Object(numbers);
-    write("figures.json", serde_json::to_string_pretty(&numbers)?)?;
-    Ok(numbers)
+    Ok(Figures { files: files.into_inner(), numbers: Value::Object(numbers) })
 }
 
 // ---------------------------------------------------------------------------------------
@@ -217,7 +233,7 @@ fn closed_loop(delay: u32, compensate: bool) -> Result<Run> {
             .saturate_preserving_direction(&body)
             .map(|s| s.velocity)
             .unwrap_or(BodyVelocity { linear: Vector2::zeros(), angular: 0.0 });
-        sim.set_command(Team::Blue, 0, &RobotCommand::velocity(body.linear, body.angular))?;
+        sim.set_command(Team::Blue, 0, &SimCommand::velocity(body.linear, body.angular))?;
         command = robot_to_field(&body, &current);
         // The estimator replays what the robot is expected to execute over the frame: the
         // command through the first-order actuator lag, averaged over the frame (ai.rs).
@@ -228,9 +244,12 @@ fn closed_loop(delay: u32, compensate: bool) -> Result<Run> {
         executed.linear = command.linear + (executed.linear - command.linear) * e;
         executed.angular = command.angular + (executed.angular - command.angular) * e;
         if let Some(est) = &mut estimator {
-            est.predict(EstVel::new(mean.x, mean.y, mean_w), period)?;
+            est.predict(FieldVelocity::new(mean.x, mean.y, mean_w), period)?;
         }
-        let truth = sim.world().robot(Team::Blue, 0).context("the robot left the simulation")?;
+        let truth = sim
+            .world()
+            .robot(Team::Blue, 0)
+            .ok_or_else(|| fail("the robot left the simulation"))?;
         run.t.push(now);
         run.truth.push((truth.position.x, truth.position.y));
         run.used.push((pose.x, pose.y));
@@ -351,7 +370,7 @@ fn motor_figures(write: &dyn Fn(&str, String) -> Result<()>) -> Result<Value> {
 // Chapter 4: planner trees.
 
 fn scene() -> Result<World> {
-    let mut world = World::new(Field::DIVISION_B, ROBOT_R)?;
+    let mut world = World::new(&FieldGeometry::division_b(), ROBOT_R)?;
     // A staggered wall of robots between start and goal.
     for k in 0..7 {
         let y = -1.5 + 0.45 * k as f64;
@@ -395,7 +414,8 @@ fn planner_figures(write: &dyn Fn(&str, String) -> Result<()>) -> Result<Value> 
                 title: &str,
                 nodes: usize|
      -> Result<()> {
-        let mut c = field_canvas(Field::DIVISION_B.length, Field::DIVISION_B.width);
+        let mut c =
+            field_canvas(FieldGeometry::division_b().length(), FieldGeometry::division_b().width());
         for (a, b) in planner.tree_edges() {
             c.line((a.x, a.y), (b.x, b.y), "stroke:#e0e0e0;stroke-width:0.8");
         }
@@ -673,8 +693,10 @@ fn formation_figures(write: &dyn Fn(&str, String) -> Result<()>) -> Result<Value
     let b = Point2::new(gx - 2.2, -0.5);
     let opponents =
         [Point2::new(gx - 0.3, 0.1), Point2::new(gx - 1.0, -0.3), Point2::new(gx - 1.4, 0.3)];
-    let obstacles: Vec<Circle> =
-        opponents.iter().map(|&o| Circle { centre: o, radius: ROBOT_R + BALL_R }).collect();
+    let obstacles: Vec<FormationCircle> = opponents
+        .iter()
+        .map(|&o| FormationCircle { centre: o, radius: ROBOT_R + BALL_R })
+        .collect();
     let half = f.goal_width() / 2.0 - BALL_R;
     let analysis = shot_analysis(b, gx, Interval { lo: -half, hi: half }, &obstacles);
     for o in &obstacles {
@@ -725,7 +747,7 @@ fn formation_figures(write: &dyn Fn(&str, String) -> Result<()>) -> Result<Value
             y: 0.45 - 0.036 * k as f64 + noise[k],
         })
         .collect();
-    let line = thesis_line_fit(&samples).context("the ball samples define a line")?;
+    let line = thesis_line_fit(&samples).ok_or_else(|| fail("the ball samples define a line"))?;
     let crossing = line.y_at(gx_ours);
     c.line((samples[0].x, samples[0].y), (gx_ours, crossing), "stroke:red;stroke-width:1.5");
     for s in &samples {

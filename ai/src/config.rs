@@ -1,80 +1,34 @@
 //! The team's configuration file (`--config FILE`, TOML): robot geometry, controller gains
 //! and limits, the drive model and vision noise the estimator assumes, planner settings,
 //! and the replay filter's noise. Every key is optional (a missing key keeps its default,
-//! `config/default.toml` lists them all); unknown keys are errors. [`Config::load`] parses
+//! `config/default.toml` lists them all); unknown keys are errors. [`Config::parse`] parses
 //! and validates, and every error names the key and the bad value.
 
-use std::path::Path;
-
 use serde::Deserialize;
-use smallsize_estimation::{DelayCompensator, DelaySystem, GainSchedule, Pose, PoseNoise};
-use smallsize_kinematics::{
-    DEFAULT_CONTACT_RADIUS_M, DEFAULT_GEAR_RATIO, DEFAULT_WHEEL_RADIUS_M, Drivetrain,
-    PoseController, RobotGeometry, THESIS_MOTOR_SPEED_LIMIT_RPM, THESIS_WHEEL_ANGLES_DEG,
-    rpm_to_rad_per_s,
-};
+use smallsize_estimation::{DelayCompensator, DelaySystem, GainSchedule, PoseNoise, TrackerNoise};
+use smallsize_kinematics::{Drivetrain, PoseController, RobotGeometry, rpm_to_rad_per_s};
 use smallsize_planning::{Algorithm, Planner, PlannerConfig};
-use smallsize_protocol::Team;
+use smallsize_types::{
+    GEAR_RATIO, Pose, THESIS_MOTOR_SPEED_LIMIT_RPM, THESIS_WHEEL_ANGLES_DEG, Team,
+    WHEEL_CONTACT_RADIUS_M, WHEEL_RADIUS_M,
+};
 
-use crate::ai::{ActuatorModel, AiConfig};
-use crate::replay;
+use crate::AiError;
+use crate::team::{ActuatorModel, AiConfig};
 
-/// Why a configuration file was refused.
-#[derive(Debug)]
-pub enum ConfigError {
-    /// The file could not be read.
-    Read {
-        /// The file.
-        path: String,
-        /// The operating system's reason.
-        source: std::io::Error,
-    },
-    /// Not TOML, an unknown key or a value of the wrong type (the parser's message names
-    /// the key, line and column).
-    Parse {
-        /// The file.
-        path: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// A value out of its range.
-    Invalid {
-        /// The key, `section.name`.
-        key: String,
-        /// The value as written.
-        value: String,
-        /// What the key accepts.
-        expected: String,
-    },
+fn invalid(key: &str, value: impl std::fmt::Debug, expected: impl Into<String>) -> AiError {
+    AiError::config(key, value, expected)
 }
 
-impl std::fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ConfigError::Read { path, source } => write!(f, "cannot read {path}: {source}"),
-            ConfigError::Parse { path, message } => write!(f, "{path}: {}", message.trim_end()),
-            ConfigError::Invalid { key, value, expected } => {
-                write!(f, "configuration key `{key}` = {value}: expected {expected}")
-            }
-        }
-    }
-}
-
-impl std::error::Error for ConfigError {}
-
-fn invalid(key: &str, value: impl std::fmt::Debug, expected: impl Into<String>) -> ConfigError {
-    ConfigError::Invalid { key: key.into(), value: format!("{value:?}"), expected: expected.into() }
-}
-
-fn positive(key: &str, v: f64) -> Result<(), ConfigError> {
+fn positive(key: &str, v: f64) -> Result<(), AiError> {
     if v.is_finite() && v > 0.0 { Ok(()) } else { Err(invalid(key, v, "a finite number > 0")) }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<(), ConfigError> {
+fn non_negative(key: &str, v: f64) -> Result<(), AiError> {
     if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(invalid(key, v, "a finite number >= 0")) }
 }
 
-fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<(), AiError> {
     if v.is_finite() && (lo..=hi).contains(&v) {
         Ok(())
     } else {
@@ -121,9 +75,9 @@ impl Default for RobotSection {
     fn default() -> Self {
         RobotSection {
             wheel_angles_deg: THESIS_WHEEL_ANGLES_DEG,
-            contact_radius_m: DEFAULT_CONTACT_RADIUS_M,
-            wheel_radius_m: DEFAULT_WHEEL_RADIUS_M,
-            gear_ratio: DEFAULT_GEAR_RATIO,
+            contact_radius_m: WHEEL_CONTACT_RADIUS_M,
+            wheel_radius_m: WHEEL_RADIUS_M,
+            gear_ratio: GEAR_RATIO,
             motor_speed_limit_rpm: THESIS_MOTOR_SPEED_LIMIT_RPM,
         }
     }
@@ -258,8 +212,8 @@ impl Default for Config {
                 nodes_per_tick: ai.planner_nodes_per_tick,
             },
             replay: ReplaySection {
-                acceleration_std: replay::ACCEL_STD,
-                measurement_std: replay::MEASUREMENT_STD,
+                acceleration_std: TrackerNoise::VISION.acceleration_std,
+                measurement_std: TrackerNoise::VISION.measurement_std,
             },
         }
     }
@@ -291,25 +245,21 @@ fn algorithm_name(a: Algorithm) -> &'static str {
 }
 
 impl Config {
-    /// Reads, parses and validates `path`.
-    pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ConfigError::Read { path: name.clone(), source })?;
-        Self::parse(&text, &name)
-    }
-
     /// Parses and validates TOML `text`; `name` is used in messages.
-    pub fn parse(text: &str, name: &str) -> Result<Self, ConfigError> {
+    ///
+    /// # Errors
+    /// [`AiError::Parse`] for text that is not TOML, an unknown key or a value of the
+    /// wrong type; [`AiError::Config`] for a value out of its range.
+    pub fn parse(text: &str, name: &str) -> Result<Self, AiError> {
         let config: Config = toml::from_str(text)
-            .map_err(|e| ConfigError::Parse { path: name.into(), message: e.to_string() })?;
+            .map_err(|e| AiError::Parse { source_name: name.into(), message: e.to_string() })?;
         config.ai(Team::Blue)?;
         config.replay_noise()?;
         Ok(config)
     }
 
     /// The robot geometry, from the kinematics crate's validated constructor.
-    pub fn geometry(&self) -> Result<RobotGeometry, ConfigError> {
+    pub fn geometry(&self) -> Result<RobotGeometry, AiError> {
         let r = &self.robot;
         for (i, a) in r.wheel_angles_deg.iter().enumerate() {
             if !a.is_finite() {
@@ -340,7 +290,7 @@ impl Config {
     }
 
     /// The AI configuration for `team`, validated.
-    pub fn ai(&self, team: Team) -> Result<AiConfig, ConfigError> {
+    pub fn ai(&self, team: Team) -> Result<AiConfig, AiError> {
         let mut ai = AiConfig::new(team);
         ai.geometry = self.geometry()?;
 
@@ -447,8 +397,11 @@ impl Config {
         Ok(ai)
     }
 
-    /// The replay filter's `(acceleration σ, measurement σ)`, validated.
-    pub fn replay_noise(&self) -> Result<([f64; 3], [f64; 3]), ConfigError> {
+    /// The replay filter's noise, validated.
+    ///
+    /// # Errors
+    /// [`AiError::Config`] for a σ that is not finite and > 0.
+    pub fn replay_noise(&self) -> Result<TrackerNoise, AiError> {
         let r = &self.replay;
         for (i, v) in r.acceleration_std.iter().enumerate() {
             positive(&format!("replay.acceleration_std[{i}]"), *v)?;
@@ -456,7 +409,10 @@ impl Config {
         for (i, v) in r.measurement_std.iter().enumerate() {
             positive(&format!("replay.measurement_std[{i}]"), *v)?;
         }
-        Ok((r.acceleration_std, r.measurement_std))
+        Ok(TrackerNoise {
+            acceleration_std: r.acceleration_std,
+            measurement_std: r.measurement_std,
+        })
     }
 }
 
@@ -541,7 +497,7 @@ mod tests {
             // Integer keys: a float is a type error from the parser, naming the key.
             let text = with_value(&section, &key, index, toml::Value::Float(f64::NAN));
             match Config::parse(&text, "t") {
-                Err(ConfigError::Invalid { key: k, value, .. }) => {
+                Err(AiError::Config { key: k, value, .. }) => {
                     let want = match index {
                         Some(i) => format!("{section}.{key}[{i}]"),
                         None => format!("{section}.{key}"),
@@ -549,7 +505,7 @@ mod tests {
                     assert!(k == want || k == format!("{section}.{key}"), "{k} for {want}");
                     assert_eq!(value, "NaN");
                 }
-                Err(ConfigError::Parse { message, .. }) if is_int => {
+                Err(AiError::Parse { message, .. }) if is_int => {
                     assert!(message.contains(&key), "{message}");
                 }
                 other => panic!("{section}.{key}: {other:?}"),
@@ -592,7 +548,7 @@ mod tests {
         for (text, key, value) in cases {
             let err = Config::parse(text, "t").unwrap_err();
             let message = err.to_string();
-            assert!(matches!(err, ConfigError::Invalid { .. }), "{text}: {message}");
+            assert!(matches!(err, AiError::Config { .. }), "{text}: {message}");
             assert!(message.contains(key) && message.contains(value), "{text}: {message}");
         }
     }
@@ -606,7 +562,7 @@ mod tests {
             ("[robot]\nwheel_angles_deg = [1.0, 2.0]\n", "wheel_angles_deg"),
         ] {
             match Config::parse(text, "t") {
-                Err(ConfigError::Parse { message, .. }) => {
+                Err(AiError::Parse { message, .. }) => {
                     assert!(message.contains(key), "{text}: {message}");
                 }
                 other => panic!("{text}: {other:?}"),

@@ -18,36 +18,33 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
-use anyhow::Result;
 use nalgebra::{Isometry2, Point2, Vector2};
 use smallsize_estimation::{
-    BallModel, BallPredictor, BallSample, DelayCompensator, DelaySystem, FieldVelocity as EstVel,
-    GainSchedule, Pose, PoseNoise, wrap_angle,
+    BallPredictor, BallSample, DelayCompensator, DelaySystem, GainSchedule, PoseNoise,
 };
-use smallsize_kinematics::{
-    BodyVelocity, FieldVelocity, PoseController, RobotGeometry, field_to_robot, robot_to_field,
-};
+use smallsize_kinematics::{PoseController, RobotGeometry, field_to_robot, robot_to_field};
 use smallsize_planning::{
-    Algorithm, Circle, Planner, PlannerConfig, WaypointCache, World, path_length,
+    Algorithm, Circle, Obstacle, Planner, PlannerConfig, Rect, WaypointCache, World, path_length,
 };
-use smallsize_protocol::{CameraMerger, RefereeState, Team, VisionFrame};
+use smallsize_protocol::{CameraMerger, MergedFrame, RefereeState, VisionFrame};
 use smallsize_strategy::{
-    GameState, GoalSide, Kick, MAX_BALL_SPEED_MPS, RefereeCommand, RefereeInput, RobotState, Role,
-    STOP_DEFENSE_AREA_DISTANCE_M, Stage, Strategy, StrategyConfig, TeamColor, WorldView,
+    BallView, GameState, KickIntent, RefereeInput, RobotCommandIntent, RobotView, Role,
+    STOP_DEFENSE_AREA_DISTANCE_M, Strategy, StrategyConfig, WorldView,
+};
+use smallsize_types::{
+    BALL_RADIUS_M, BallModel, BodyVelocity, FieldVelocity, GoalSide, MAX_BALL_SPEED_MPS, Pose,
+    ROBOT_RADIUS_M, Team, wrap_angle,
 };
 
+use crate::AiError;
 use crate::field::PlayingField;
 
-/// Robot radius every robot is assumed to have, m (rules: ≤ 0.09).
-pub const ROBOT_RADIUS_M: f64 = 0.09;
 /// Ball samples the predictor fits, frames.
 const BALL_WINDOW: usize = 6;
 /// A robot unseen for this long is forgotten, s.
 const FORGET_AFTER_S: f64 = 1.0;
 /// Distance to the final target under which a robot stops translating, m.
 const ARRIVED_M: f64 = 0.01;
-/// Ball radius, m (rules: 43 mm diameter).
-const BALL_RADIUS_M: f64 = 0.0215;
 /// Margin below the ball speed limit a kick keeps, m/s.
 const KICK_SPEED_MARGIN_MPS: f64 = 0.3;
 /// Share of the acceleration limit the braking profile plans with.
@@ -204,7 +201,11 @@ impl ActuatorModel {
         d
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Checks that every limit is finite and positive and the lag finite and ≥ 0.
+    ///
+    /// # Errors
+    /// [`AiError::Config`] naming the `actuator.` key.
+    pub fn validate(&self) -> Result<(), AiError> {
         let positive = [
             ("max_speed", self.max_speed),
             ("max_acceleration", self.max_acceleration),
@@ -213,13 +214,13 @@ impl ActuatorModel {
             ("step_s", self.step_s),
         ];
         for (name, v) in positive {
-            anyhow::ensure!(v.is_finite() && v > 0.0, "actuator.{name} = {v}: must be > 0");
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AiError::config(&format!("actuator.{name}"), v, "a finite number > 0"));
+            }
         }
-        anyhow::ensure!(
-            self.lag_s.is_finite() && self.lag_s >= 0.0,
-            "actuator.lag_s = {}: must be >= 0",
-            self.lag_s
-        );
+        if !(self.lag_s.is_finite() && self.lag_s >= 0.0) {
+            return Err(AiError::config("actuator.lag_s", self.lag_s, "a finite number >= 0"));
+        }
         Ok(())
     }
 }
@@ -245,7 +246,7 @@ pub struct Order {
     /// Body velocity after saturation, robot frame (m/s, rad/s).
     pub velocity: BodyVelocity,
     /// Kick to arm.
-    pub kick: Kick,
+    pub kick: KickIntent,
     /// Dribbler on.
     pub dribbler: bool,
 }
@@ -332,10 +333,14 @@ pub struct TeamAi {
 
 impl TeamAi {
     /// An AI for `config.team` on `field`.
-    pub fn new(config: AiConfig, field: PlayingField) -> Result<Self> {
+    ///
+    /// # Errors
+    /// An invalid drive model, frame period, delay or heading gain (the crates' own
+    /// checks, wrapped in [`AiError`]).
+    pub fn new(config: AiConfig, field: PlayingField) -> Result<Self, AiError> {
         config.actuator.validate()?;
         let geometry = config.geometry.clone();
-        let strategy = Strategy::new(StrategyConfig::new(field.strategy))?;
+        let strategy = Strategy::new(StrategyConfig::new(field.geometry))?;
         let controller = PoseController::thesis(config.frame_period_s, config.heading_gain)?;
         let system = DelaySystem::new(config.vision_delay_frames, config.frame_period_s)?;
         let ball_predictor = BallPredictor::new(BallModel::SSL, BALL_WINDOW)?;
@@ -371,11 +376,11 @@ impl TeamAi {
     /// A non-positive or non-finite period, invalid noise (NaN, negative), or a gain that
     /// is not finite in `(0, 1]` (e.g. an absurd period overflowing the variance): then
     /// nothing changes and the AI plays on with the last valid gain.
-    pub fn retune(&mut self, frame_period_s: f64, noise: PoseNoise) -> Result<[f64; 3]> {
+    pub fn retune(&mut self, frame_period_s: f64, noise: PoseNoise) -> Result<[f64; 3], AiError> {
         let system = DelaySystem::new(self.config.vision_delay_frames, frame_period_s)?;
         let gain = system.structured_gain(&noise)?;
-        if let Some(k) = gain.iter().find(|k| !(k.is_finite() && **k > 0.0 && **k <= 1.0)) {
-            anyhow::bail!("the steady-state gain {k} is not in (0, 1]");
+        if let Some(&gain) = gain.iter().find(|k| !(k.is_finite() && **k > 0.0 && **k <= 1.0)) {
+            return Err(AiError::Gain { gain });
         }
         let controller = PoseController::thesis(frame_period_s, self.config.heading_gain)?;
         self.system = system;
@@ -426,21 +431,21 @@ impl TeamAi {
         self.robots.retain(|_, r| now - r.last_seen < FORGET_AFTER_S);
 
         // World view at the moment of control.
-        let ours: Vec<RobotState> = self
+        let ours: Vec<RobotView> = self
             .robots
             .iter()
             .map(|(&id, r)| {
                 let p = self.pose_for_control(r);
-                RobotState {
+                RobotView {
                     id: u32::from(id),
                     pose: Isometry2::new(Vector2::new(p.x, p.y), p.theta),
                     velocity: r.drive.velocity,
                 }
             })
             .collect();
-        let theirs_state: Vec<RobotState> = theirs
+        let theirs_state: Vec<RobotView> = theirs
             .iter()
-            .map(|r| RobotState {
+            .map(|r| RobotView {
                 id: u32::from(r.id),
                 pose: Isometry2::new(r.position.coords, r.orientation),
                 velocity: Vector2::zeros(),
@@ -490,7 +495,7 @@ impl TeamAi {
             report.orders.push(Order {
                 id,
                 velocity: body,
-                kick: if halted || stale { Kick::None } else { cap_kick(intent.kick, body) },
+                kick: if halted || stale { KickIntent::None } else { cap_kick(intent.kick, body) },
                 dribbler: intent.dribbler_on && !halted && !stale,
             });
             report.paths.push((id, path));
@@ -504,7 +509,7 @@ impl TeamAi {
                 report.orders.push(Order {
                     id,
                     velocity: BodyVelocity { linear: Vector2::zeros(), angular: 0.0 },
-                    kick: Kick::None,
+                    kick: KickIntent::None,
                     dribbler: false,
                 });
             }
@@ -528,12 +533,13 @@ impl TeamAi {
     /// Whether a detection lies within the walls: at most [`BEYOND_LINES_M`] outside the
     /// field lines (and finite). Anything farther is a misdetection and is ignored.
     fn on_field(&self, p: Point2<f64>) -> bool {
-        let f = &self.field.planning;
-        p.x.abs() <= 0.5 * f.length + BEYOND_LINES_M && p.y.abs() <= 0.5 * f.width + BEYOND_LINES_M
+        let f = &self.field.geometry;
+        p.x.abs() <= 0.5 * f.length() + BEYOND_LINES_M
+            && p.y.abs() <= 0.5 * f.width() + BEYOND_LINES_M
     }
 
     /// Corrects the estimators with a new merged frame.
-    fn absorb(&mut self, m: &smallsize_protocol::MergedFrame, now: f64) {
+    fn absorb(&mut self, m: &MergedFrame, now: f64) {
         // The estimator takes every measurement as `D` frames old. A frame released just
         // after a tick waits for the next one and arrives `D + 1` frames old (the capture
         // clock and the tick clock need not agree): such a pose is moved forward by the
@@ -627,27 +633,22 @@ impl TeamAi {
 
     /// Ball position and velocity now (predicted over the vision delay), and where it
     /// crosses our goal line.
-    fn ball_view(&self) -> (Option<smallsize_strategy::BallState>, Option<Point2<f64>>) {
+    fn ball_view(&self) -> (Option<BallView>, Option<Point2<f64>>) {
         let samples: Vec<BallSample> = self.ball_samples.iter().copied().collect();
         let Some(last) = samples.last() else { return (None, None) };
         let Ok(state) = self.ball_predictor.fit(&samples) else {
-            let ball = smallsize_strategy::BallState {
-                position: Point2::new(last.x, last.y),
-                velocity: Vector2::zeros(),
-            };
+            let ball =
+                BallView { position: Point2::new(last.x, last.y), velocity: Vector2::zeros() };
             return (Some(ball), None);
         };
         let model = *self.ball_predictor.model();
         let lag = self.config.vision_delay_frames as f64 * self.config.frame_period_s;
         let now = state.at(&model, state.t + lag);
-        let ball = smallsize_strategy::BallState {
+        let ball = BallView {
             position: Point2::new(now.position[0], now.position[1]),
             velocity: Vector2::new(now.velocity[0], now.velocity[1]),
         };
-        let goal_x = match self.goal_side {
-            GoalSide::NegativeX => -0.5 * self.field.planning.length,
-            GoalSide::PositiveX => 0.5 * self.field.planning.length,
-        };
+        let goal_x = self.goal_side.sign() * 0.5 * self.field.geometry.length();
         let crossing = now
             .crossing(&model, [goal_x, 0.0], [0.0, 1.0])
             .map(|c| Point2::new(c.point[0], c.point[1]));
@@ -660,13 +661,15 @@ impl TeamAi {
         &mut self,
         id: u8,
         current: Isometry2<f64>,
-        intent: &smallsize_strategy::RobotCommandIntent,
+        intent: &RobotCommandIntent,
         world: &WorldView,
         stop_ball: Option<Point2<f64>>,
         node_budget: usize,
     ) -> (FieldVelocity, Vec<Point2<f64>>, usize, bool) {
         let zero = FieldVelocity { linear: Vector2::zeros(), angular: 0.0 };
-        let Ok(mut obstacles) = World::new(self.field.planning, ROBOT_RADIUS_M) else {
+        let Ok(mut obstacles) =
+            World::with_margin(&self.field.geometry, self.field.drivable_margin, ROBOT_RADIUS_M)
+        else {
             return (zero, Vec::new(), 0, false);
         };
         for other in world.ours.iter().filter(|r| r.id != u32::from(id)) {
@@ -687,26 +690,24 @@ impl TeamAi {
                 GoalSide::NegativeX => 1,
                 GoalSide::PositiveX => 0,
             };
-            if let smallsize_planning::Obstacle::Rect(r) = self.field.defense_areas[theirs] {
+            if let Obstacle::Rect(r) = self.field.defense_areas[theirs] {
                 let grow = Vector2::repeat(STOP_DEFENSE_AREA_DISTANCE_M);
-                let grown = smallsize_planning::Rect { min: r.min - grow, max: r.max + grow };
-                let _ = obstacles.push(smallsize_planning::Obstacle::Rect(grown));
+                let grown = Rect { min: r.min - grow, max: r.max + grow };
+                let _ = obstacles.push(Obstacle::Rect(grown));
             }
         }
         // The ball is an obstacle for every robot that is not about to kick or dribble it,
         // so nobody pushes it on the way to a pose behind it.
         if let Some(ball) = world.ball.map(|b| b.position)
-            && intent.kick == Kick::None
+            && intent.kick == KickIntent::None
             && !intent.dribbler_on
             && intent.role != Role::BallPlacer
         {
-            let _ = obstacles.push(smallsize_planning::Obstacle::Circle(Circle {
-                center: ball,
-                radius: BALL_RADIUS_M,
-            }));
+            let _ =
+                obstacles.push(Obstacle::Circle(Circle { center: ball, radius: BALL_RADIUS_M }));
         }
         if let Some(ball) = stop_ball {
-            let _ = obstacles.push(smallsize_planning::Obstacle::Circle(Circle {
+            let _ = obstacles.push(Obstacle::Circle(Circle {
                 center: ball,
                 radius: STOP_BALL_CLEARANCE_M - ROBOT_RADIUS_M,
             }));
@@ -780,7 +781,7 @@ impl TeamAi {
                 r.displacements.pop_front();
             }
             r.displacements.push_back(d);
-            let _ = r.estimator.predict(EstVel { vx: d[0] / t, vy: d[1] / t, omega: d[2] / t }, t);
+            let _ = r.estimator.predict(FieldVelocity::new(d[0] / t, d[1] / t, d[2] / t), t);
         }
     }
 }
@@ -836,12 +837,12 @@ fn resync_drive(r: &mut Tracked, config: &AiConfig) {
 /// Caps a kick so the ball leaves slower than the rules allow: the kicker adds its speed
 /// to the robot's forward speed, so the robot's share is taken off, with a margin for the
 /// actuator's lag behind the command.
-fn cap_kick(kick: Kick, body: BodyVelocity) -> Kick {
+fn cap_kick(kick: KickIntent, body: BodyVelocity) -> KickIntent {
     let limit = (MAX_BALL_SPEED_MPS - KICK_SPEED_MARGIN_MPS - body.linear.x.max(0.0)).max(0.0);
     match kick {
-        Kick::None => Kick::None,
-        Kick::Flat { speed_mps } => Kick::Flat { speed_mps: speed_mps.min(limit) },
-        Kick::Chip { speed_mps } => Kick::Chip { speed_mps: speed_mps.min(limit) },
+        KickIntent::None => KickIntent::None,
+        KickIntent::Flat { speed_mps } => KickIntent::Flat { speed_mps: speed_mps.min(limit) },
+        KickIntent::Chip { speed_mps } => KickIntent::Chip { speed_mps: speed_mps.min(limit) },
     }
 }
 
@@ -857,15 +858,12 @@ fn referee_input(r: &RefereeState, team: Team) -> RefereeInput {
         Team::Yellow => !blue_positive,
     };
     RefereeInput {
-        command: RefereeCommand::from_wire(r.command.to_wire()),
+        command: r.command,
         command_counter: r.command_counter,
-        next_command: r.next_command.map(|c| RefereeCommand::from_wire(c.to_wire())),
-        stage: Stage::from_wire(r.stage.to_wire()),
+        next_command: r.next_command,
+        stage: r.stage,
         designated_position: r.designated_position,
-        our_color: match team {
-            Team::Blue => TeamColor::Blue,
-            Team::Yellow => TeamColor::Yellow,
-        },
+        our_color: team,
         our_goal_side: if we_are_positive { GoalSide::PositiveX } else { GoalSide::NegativeX },
         our_goalkeeper_id: Some(ours.goalkeeper),
         our_score: ours.score,
@@ -876,9 +874,8 @@ fn referee_input(r: &RefereeState, team: Team) -> RefereeInput {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use smallsize_sim::{
-        Dribbler, Drive, FieldGeometry, PhysicsParams, RobotCommand, World as SimWorld,
-    };
+    use smallsize_sim::{Dribbler, Drive, PhysicsParams, PhysicsWorld as SimWorld, SimCommand};
+    use smallsize_types::FieldGeometry;
 
     #[test]
     fn simulator_actuator_model_has_the_simulators_robot_parameters() {
@@ -914,7 +911,7 @@ mod tests {
                 angular: 8.0 * (0.3 * phase).sin(),
             };
             let before = *world.robot(Team::Blue, 0).unwrap();
-            let cmd = RobotCommand {
+            let cmd = SimCommand {
                 drive: Drive::BodyVelocity { v_robot: u.linear, omega: u.angular },
                 kick: None,
                 dribbler: Dribbler::Off,

@@ -1,12 +1,13 @@
-//! Field geometry: presets, construction from the vision geometry packet's facts, the
-//! defense areas as convex shapes, and the mirror between the field frame and the team frame.
+//! Field geometry: the divisions' presets, construction from the vision geometry packet's
+//! facts, the defense areas as convex shapes, and the mirror between the field frame and
+//! the team frame.
 //!
 //! The *team frame* is the field frame turned so that our goal lies on the negative `x`
 //! side; every formation function works in it. [`GoalSide`] converts.
 
 use nalgebra::{Isometry2, Point2, Vector2};
 
-use crate::StrategyError;
+use crate::{TypesError, wrap_angle};
 
 /// Shape of each defense area (penalty area), given by the vision geometry packet.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,8 +59,8 @@ pub enum FieldEnd {
     Theirs,
 }
 
-/// Which half of the field frame our goal is on (the referee's
-/// `blue_team_on_positive_half` decides it).
+/// A half of the field frame, named by the sign of `x`: where a goal (ours, for the
+/// team-frame conversions; the referee's `blue_team_on_positive_half` decides it) lies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GoalSide {
     /// Our goal is at negative field `x`: the team frame equals the field frame.
@@ -69,6 +70,27 @@ pub enum GoalSide {
 }
 
 impl GoalSide {
+    /// `−1` for [`GoalSide::NegativeX`], `+1` for [`GoalSide::PositiveX`].
+    pub fn sign(self) -> f64 {
+        match self {
+            GoalSide::NegativeX => -1.0,
+            GoalSide::PositiveX => 1.0,
+        }
+    }
+
+    /// The other half.
+    pub fn opposite(self) -> GoalSide {
+        match self {
+            GoalSide::NegativeX => GoalSide::PositiveX,
+            GoalSide::PositiveX => GoalSide::NegativeX,
+        }
+    }
+
+    /// The half that contains field `x` (m; `x = 0` counts as positive).
+    pub fn of_x(x: f64) -> GoalSide {
+        if x < 0.0 { GoalSide::NegativeX } else { GoalSide::PositiveX }
+    }
+
     /// Field-frame point to team-frame point (and back: the map is its own inverse).
     pub fn field_to_team(self, p: Point2<f64>) -> Point2<f64> {
         match self {
@@ -99,16 +121,6 @@ impl GoalSide {
     }
 }
 
-/// Wraps an angle into `(−π, π]`, rad.
-pub(crate) fn wrap_angle(a: f64) -> f64 {
-    use std::f64::consts::PI;
-    let mut r = a.rem_euclid(2.0 * PI);
-    if r > PI {
-        r -= 2.0 * PI;
-    }
-    r
-}
-
 /// A validated field. All positions are in the team frame (our goal at `x = −length/2`),
 /// metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,10 +135,10 @@ impl FieldGeometry {
     /// Validates the facts of a field.
     ///
     /// # Errors
-    /// [`StrategyError::NonFinite`] for NaN/∞, [`StrategyError::OutOfRange`] for a size out of
-    /// range, [`StrategyError::InconsistentGeometry`] when the goal or the defense areas do
+    /// [`TypesError::NonFinite`] for NaN/∞, [`TypesError::OutOfRange`] for a size out of
+    /// range, [`TypesError::InconsistentGeometry`] when the goal or the defense areas do
     /// not fit the field.
-    pub fn new(facts: FieldFacts) -> Result<Self, StrategyError> {
+    pub fn new(facts: FieldFacts) -> Result<Self, TypesError> {
         let positive = [
             ("length_m", facts.length_m),
             ("width_m", facts.width_m),
@@ -137,21 +149,21 @@ impl FieldGeometry {
             [("goal_depth_m", facts.goal_depth_m), ("boundary_width_m", facts.boundary_width_m)];
         for (field, v) in positive.iter().chain(non_negative.iter()) {
             if !v.is_finite() {
-                return Err(StrategyError::NonFinite { field });
+                return Err(TypesError::NonFinite { field });
             }
         }
         for (field, v) in positive {
             if v <= 0.0 || v > 100.0 {
-                return Err(StrategyError::OutOfRange { field, value: v, min: 0.0, max: 100.0 });
+                return Err(TypesError::OutOfRange { field, value: v, min: 0.0, max: 100.0 });
             }
         }
         for (field, v) in non_negative {
             if !(0.0..=100.0).contains(&v) {
-                return Err(StrategyError::OutOfRange { field, value: v, min: 0.0, max: 100.0 });
+                return Err(TypesError::OutOfRange { field, value: v, min: 0.0, max: 100.0 });
             }
         }
         if facts.goal_width_m >= facts.width_m {
-            return Err(StrategyError::InconsistentGeometry {
+            return Err(TypesError::InconsistentGeometry {
                 reason: "goal is not narrower than the field",
             });
         }
@@ -159,10 +171,10 @@ impl FieldGeometry {
             DefenseAreaShape::Rectangle { depth_m, width_m } => {
                 for (field, v) in [("defense depth_m", depth_m), ("defense width_m", width_m)] {
                     if !v.is_finite() {
-                        return Err(StrategyError::NonFinite { field });
+                        return Err(TypesError::NonFinite { field });
                     }
                     if v <= 0.0 {
-                        return Err(StrategyError::OutOfRange {
+                        return Err(TypesError::OutOfRange {
                             field,
                             value: v,
                             min: 0.0,
@@ -176,11 +188,11 @@ impl FieldGeometry {
                 for (field, v) in [("defense radius_m", radius_m), ("defense stretch_m", stretch_m)]
                 {
                     if !v.is_finite() {
-                        return Err(StrategyError::NonFinite { field });
+                        return Err(TypesError::NonFinite { field });
                     }
                 }
                 if radius_m <= 0.0 {
-                    return Err(StrategyError::OutOfRange {
+                    return Err(TypesError::OutOfRange {
                         field: "defense radius_m",
                         value: radius_m,
                         min: 0.0,
@@ -188,7 +200,7 @@ impl FieldGeometry {
                     });
                 }
                 if stretch_m < 0.0 {
-                    return Err(StrategyError::OutOfRange {
+                    return Err(TypesError::OutOfRange {
                         field: "defense stretch_m",
                         value: stretch_m,
                         min: 0.0,
@@ -199,12 +211,12 @@ impl FieldGeometry {
             }
         };
         if 2.0 * depth + 2.0 * facts.center_circle_radius_m >= facts.length_m {
-            return Err(StrategyError::InconsistentGeometry {
+            return Err(TypesError::InconsistentGeometry {
                 reason: "defense areas and centre circle do not fit along the field",
             });
         }
         if 2.0 * half_width >= facts.width_m {
-            return Err(StrategyError::InconsistentGeometry {
+            return Err(TypesError::InconsistentGeometry {
                 reason: "defense area is not narrower than the field",
             });
         }
@@ -272,6 +284,14 @@ impl FieldGeometry {
     /// Inner goal width, m.
     pub fn goal_width(&self) -> f64 {
         self.facts.goal_width_m
+    }
+    /// Inner goal depth behind the goal line, m.
+    pub fn goal_depth(&self) -> f64 {
+        self.facts.goal_depth_m
+    }
+    /// Width of the strip between the field lines and the walls, m.
+    pub fn boundary_width(&self) -> f64 {
+        self.facts.boundary_width_m
     }
     /// Centre circle radius, m.
     pub fn center_circle_radius(&self) -> f64 {
@@ -454,6 +474,50 @@ impl FieldGeometry {
     }
 }
 
+/// A division of the current rules: its field and how many robots a team fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Division {
+    /// Division A: 12 × 9 m, 11 robots a team.
+    A,
+    /// Division B: 9 × 6 m, 6 robots a team.
+    B,
+}
+
+impl Division {
+    /// The division's field ([`FieldGeometry::division_a`] or [`FieldGeometry::division_b`]).
+    pub fn field(self) -> FieldGeometry {
+        match self {
+            Division::A => FieldGeometry::division_a(),
+            Division::B => FieldGeometry::division_b(),
+        }
+    }
+
+    /// Most robots a team may have on the field at once.
+    pub fn max_robots(self) -> usize {
+        match self {
+            Division::A => 11,
+            Division::B => 6,
+        }
+    }
+
+    /// The division whose field is nearest to `length_m × width_m` (m), if one lies within
+    /// 1.5 m in both sizes (lab fields are often a little smaller than the rules').
+    pub fn from_field_size(length_m: f64, width_m: f64) -> Option<Division> {
+        if !(length_m.is_finite() && width_m.is_finite()) {
+            return None;
+        }
+        [Division::A, Division::B]
+            .into_iter()
+            .map(|d| {
+                let f = d.field();
+                (d, (f.length() - length_m).abs().max((f.width() - width_m).abs()))
+            })
+            .filter(|(_, e)| *e <= 1.5)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(d, _)| d)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -461,6 +525,18 @@ mod tests {
 
     fn fields() -> [FieldGeometry; 3] {
         [FieldGeometry::robocup_2013(), FieldGeometry::division_a(), FieldGeometry::division_b()]
+    }
+
+    #[test]
+    fn divisions_are_found_by_their_field_size() {
+        assert_eq!(Division::from_field_size(12.0, 9.0), Some(Division::A));
+        assert_eq!(Division::from_field_size(9.0, 6.0), Some(Division::B));
+        // A lab field a little smaller than division B (the RobôCIn recording: 7.8 × 5.4 m).
+        assert_eq!(Division::from_field_size(7.8, 5.4), Some(Division::B));
+        assert_eq!(Division::from_field_size(6.05, 4.05), None);
+        assert_eq!(Division::from_field_size(f64::NAN, 9.0), None);
+        assert_eq!(Division::A.max_robots(), 11);
+        assert_eq!(Division::B.field(), FieldGeometry::division_b());
     }
 
     #[test]
@@ -474,19 +550,13 @@ mod tests {
     fn bad_facts_are_errors_not_panics() {
         let mut facts = *FieldGeometry::division_b().facts();
         facts.length_m = f64::NAN;
-        assert!(matches!(FieldGeometry::new(facts), Err(StrategyError::NonFinite { .. })));
+        assert!(matches!(FieldGeometry::new(facts), Err(TypesError::NonFinite { .. })));
         let mut facts = *FieldGeometry::division_b().facts();
         facts.goal_width_m = 7.0;
-        assert!(matches!(
-            FieldGeometry::new(facts),
-            Err(StrategyError::InconsistentGeometry { .. })
-        ));
+        assert!(matches!(FieldGeometry::new(facts), Err(TypesError::InconsistentGeometry { .. })));
         let mut facts = *FieldGeometry::division_b().facts();
         facts.defense_area = DefenseAreaShape::Rectangle { depth_m: 5.0, width_m: 2.0 };
-        assert!(matches!(
-            FieldGeometry::new(facts),
-            Err(StrategyError::InconsistentGeometry { .. })
-        ));
+        assert!(matches!(FieldGeometry::new(facts), Err(TypesError::InconsistentGeometry { .. })));
     }
 
     #[test]
