@@ -190,9 +190,11 @@ struct PlayArgs {
     /// unicast address such as 127.0.0.1:PORT.
     #[arg(long, default_value = "224.5.23.2:10006")]
     vision: SocketAddrV4,
-    /// Game controller to listen on (multicast or unicast).
-    #[arg(long, default_value = "224.5.23.1:10003")]
-    referee: SocketAddrV4,
+    /// Game controller to listen on (multicast or unicast), or `none` to play without
+    /// one as after FORCE_START (the default address keeps every robot halted until a
+    /// referee speaks).
+    #[arg(long, default_value = "224.5.23.1:10003", value_parser = parse_referee_arg)]
+    referee: RefereeArg,
     /// Interface address for multicast (0.0.0.0: the kernel's choice).
     #[arg(long, default_value = "0.0.0.0")]
     interface: Ipv4Addr,
@@ -230,6 +232,22 @@ struct PlayArgs {
     /// Serve the same channels live to the Foxglove app (WebSocket, loopback only).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_LIVE_ADDR)]
     live: Option<SocketAddr>,
+}
+
+/// `--referee ADDR|none`.
+#[derive(Debug, Clone, Copy)]
+enum RefereeArg {
+    Listen(SocketAddrV4),
+    None,
+}
+
+fn parse_referee_arg(s: &str) -> Result<RefereeArg, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(RefereeArg::None);
+    }
+    s.parse()
+        .map(RefereeArg::Listen)
+        .map_err(|e| format!("`{s}`: {e} (an IPv4 address:port, or none)"))
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -453,7 +471,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 play::PlayOptions {
                     team,
                     vision: a.vision,
-                    referee: a.referee,
+                    referee: match a.referee {
+                        RefereeArg::Listen(addr) => Some(addr),
+                        RefereeArg::None => None,
+                    },
                     interface: a.interface,
                     output,
                     duration_s: a.duration,

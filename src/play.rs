@@ -27,10 +27,10 @@ use smallsize_ai::{
 };
 use smallsize_kinematics::RobotGeometry;
 use smallsize_protocol::{
-    ConvertedFrame, RefereeState, VisionFrame, decode_referee, decode_wrapper,
+    ConvertedFrame, RefereeState, TeamInfo, VisionFrame, decode_referee, decode_wrapper,
     field_geometry_from_wire, referee_from_wire, vision_frame_from_wire,
 };
-use smallsize_types::Team;
+use smallsize_types::{RefereeCommand, Stage, Team};
 
 use crate::clock::MonotonicClock;
 use crate::game::{FIELD_PERIOD_S, SCENE_PERIOD_S, estimator_state, plans};
@@ -65,8 +65,9 @@ pub struct PlayOptions {
     pub team: Team,
     /// Vision address to listen on.
     pub vision: SocketAddrV4,
-    /// Referee address to listen on.
-    pub referee: SocketAddrV4,
+    /// Referee address to listen on; `None`: no game controller, play as after
+    /// FORCE_START (a test field or a lab).
+    pub referee: Option<SocketAddrV4>,
     /// Interface for multicast (`0.0.0.0`: the kernel's choice).
     pub interface: Ipv4Addr,
     /// The command output.
@@ -198,6 +199,29 @@ pub fn parse_vision(bytes: &[u8]) -> Result<Vec<VisionPacket>> {
     Ok(out)
 }
 
+/// The referee message `play` acts on without a game controller: FORCE_START in the first
+/// half, goalkeepers 0, blue defending the negative half.
+pub fn free_play() -> RefereeState {
+    let team = |name: &str| TeamInfo { name: name.into(), ..TeamInfo::default() };
+    RefereeState {
+        source_identifier: Some("smallsize play --referee none".into()),
+        packet_timestamp: 0.0,
+        stage: Stage::NormalFirstHalf,
+        stage_time_left: None,
+        command: RefereeCommand::ForceStart,
+        command_counter: 1,
+        command_timestamp: 0.0,
+        yellow: team("yellow"),
+        blue: team("blue"),
+        designated_position: None,
+        blue_team_on_positive_half: Some(false),
+        next_command: None,
+        game_events: Vec::new(),
+        current_action_time_remaining: None,
+        status_message: None,
+    }
+}
+
 /// Decodes one referee datagram.
 pub fn parse_referee(bytes: &[u8]) -> Result<RefereeState> {
     Ok(referee_from_wire(&decode_referee(bytes)?)?)
@@ -240,7 +264,10 @@ fn try_recv<'a>(socket: &UdpSocket, buf: &'a mut [u8]) -> Option<&'a [u8]> {
 pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
     anyhow::ensure!(options.speed.is_finite() && options.speed > 0.0, "--speed must be > 0");
     let vision = bind(options.vision, options.interface, "vision")?;
-    let referee = bind(options.referee, options.interface, "referee")?;
+    let referee = match options.referee {
+        Some(addr) => Some(bind(addr, options.interface, "referee")?),
+        None => None,
+    };
     let mut sink = match &options.output {
         Output::Sim(to) | Output::GrSim(to) => {
             let socket = bind_sender(options.interface)?;
@@ -272,12 +299,21 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
     let mut summary = PlaySummary::default();
     let mut buf = vec![0u8; MAX_DATAGRAM];
     let mut pending: Vec<VisionFrame> = Vec::new();
-    let mut last_referee: Option<RefereeState> = None;
+    let mut last_referee: Option<RefereeState> = match options.referee {
+        Some(_) => None,
+        None => {
+            eprintln!(
+                "play {name}: no game controller (--referee none): playing as after FORCE_START"
+            );
+            Some(free_play())
+        }
+    };
     let mut ai: Option<TeamAi> = None;
     let mut known = BTreeSet::new();
     let mut next_tick = 0.0;
     let mut next_status = 0.0;
     let mut skipped_radio = BTreeSet::new();
+    let mut last_geometry_error: Option<String> = None;
     eprintln!("play {name}: waiting for a geometry packet on {} (vision) …", options.vision);
     loop {
         let wall = clock.elapsed_s();
@@ -312,6 +348,14 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
                                 if ai.is_none() {
                                     match PlayingField::from_wire(&g) {
                                         Ok(field) => {
+                                            eprintln!(
+                                                "play {name}: field {:.2} × {:.2} m received, \
+                                                 playing",
+                                                g.field_length, g.field_width
+                                            );
+                                            for note in &field.derived {
+                                                eprintln!("play {name}: geometry: {note}");
+                                            }
                                             let mut config = options.ai.clone();
                                             config.team = options.team;
                                             config.vision_delay_frames =
@@ -319,15 +363,14 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
                                             config.frame_period_s = 1.0 / TICK_HZ;
                                             ai = Some(TeamAi::new(config, field)?);
                                             field_wire = Some(g.clone());
-                                            eprintln!(
-                                                "play {name}: field {:.2} × {:.2} m received, \
-                                                 playing",
-                                                g.field_length, g.field_width
-                                            );
                                         }
                                         Err(e) => {
                                             summary.bad_vision += 1;
-                                            eprintln!("play {name}: unusable geometry: {e:#}");
+                                            let why = e.to_string();
+                                            if last_geometry_error.as_ref() != Some(&why) {
+                                                eprintln!("play {name}: unusable geometry: {why}");
+                                                last_geometry_error = Some(why);
+                                            }
                                         }
                                     }
                                 }
@@ -340,7 +383,8 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
             }
         }
         for _ in 0..MAX_READS_PER_PASS {
-            let Some(bytes) = try_recv(&referee, &mut buf) else { break };
+            let Some(referee) = &referee else { break };
+            let Some(bytes) = try_recv(referee, &mut buf) else { break };
             match parse_referee(bytes) {
                 Ok(r) => {
                     log_message(&mut log, Topic::Referee, clock.elapsed_s() * options.speed, bytes);

@@ -64,6 +64,10 @@ pub enum ProtocolError {
         /// The missing wire field.
         field: &'static str,
     },
+    /// The packet's sizes do not make a playable field (a defense area wider than the
+    /// field, a goal wider than the field, …).
+    #[error("unplayable field: {0}")]
+    Field(#[from] smallsize_types::TypesError),
     /// A geometry value that no field can have (zero or negative length, …).
     #[error("invalid geometry: `{field}` = {value}")]
     InvalidGeometry {

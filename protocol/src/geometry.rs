@@ -2,7 +2,7 @@
 
 use nalgebra::Point2;
 use smallsize_types::{
-    BALL_RADIUS_M, BallModel, DefenseAreaShape, FieldFacts, FieldGeometry, ROBOT_RADIUS_M,
+    BALL_RADIUS_M, BallModel, DefenseAreaShape, Division, FieldFacts, FieldGeometry, ROBOT_RADIUS_M,
 };
 
 use crate::error::ProtocolError;
@@ -56,6 +56,16 @@ pub struct ChipModel {
     pub damping_xy_other_hops: f64,
     /// Vertical damping of every hop.
     pub damping_z: f64,
+}
+
+/// A validated field from a geometry packet and the sizes that had to be filled in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DerivedField {
+    /// The field.
+    pub field: FieldGeometry,
+    /// One sentence per size the packet did not carry and where it came from (empty when
+    /// the packet carried every size).
+    pub derived: Vec<String>,
 }
 
 /// The field as the vision geometry packet describes it, in metres: every size the wire
@@ -161,6 +171,128 @@ impl VisionGeometry {
                 width_m: self.defense_area_width?,
             },
         })
+    }
+
+    /// The validated field this packet describes, filling in what it leaves out.
+    ///
+    /// Packets differ: SSL-Vision sends the defense-area size, grSim leaves
+    /// `penalty_area_depth` and `penalty_area_width` unset and draws the defense areas as
+    /// named field lines, older sources omit the centre-circle radius. In that order each
+    /// size comes from the packet's own number, then from its field lines and arcs (by
+    /// shape type or SSL-Vision's names: `LeftPenaltyStretch` … for the defense areas,
+    /// `CenterCircle`), then from the rules of the division whose field size matches
+    /// ([`Division::from_field_size`]). [`DerivedField::derived`] says what was filled in.
+    ///
+    /// # Errors
+    /// [`ProtocolError::MissingField`] when a size is neither sent, drawn nor implied by a
+    /// division's field size; [`ProtocolError::Field`] when the sizes do not make a
+    /// playable field (a defense area wider than the field, a goal wider than the field …).
+    pub fn derive_field(&self) -> Result<DerivedField, ProtocolError> {
+        let division = Division::from_field_size(self.field_length, self.field_width);
+        let rules = division.map(Division::field);
+        let mut derived = Vec::new();
+        let (depth, width) = match (self.defense_area_depth, self.defense_area_width) {
+            (Some(d), Some(w)) if d > 0.0 && w > 0.0 => (d, w),
+            _ => {
+                if let Some((d, w)) = self.defense_area_from_lines() {
+                    derived.push(format!(
+                        "defense area {d:.3} × {w:.3} m from the field lines (no penalty area size sent)"
+                    ));
+                    (d, w)
+                } else if let (Some(f), Some(div)) = (rules, division) {
+                    let (d, w) = (f.defense_depth(), 2.0 * f.defense_half_width());
+                    derived.push(format!(
+                        "defense area {d:.3} × {w:.3} m from the division {div:?} rules (neither sent nor drawn)"
+                    ));
+                    (d, w)
+                } else {
+                    return Err(ProtocolError::MissingField {
+                        field: "SSL_GeometryFieldSize.penalty_area_depth/width (nor drawn, nor a division's field size)",
+                    });
+                }
+            }
+        };
+        let center_circle = match self.center_circle_radius {
+            Some(r) if r > 0.0 => r,
+            _ => {
+                let drawn = self
+                    .arcs
+                    .iter()
+                    .find(|a| {
+                        a.shape == Some(SslFieldShapeType::CenterCircle) || a.name == "CenterCircle"
+                    })
+                    .map(|a| a.radius)
+                    .filter(|r| *r > 0.0);
+                match (drawn, rules) {
+                    (Some(r), _) => {
+                        derived.push(format!("centre circle radius {r:.3} m from the field arcs"));
+                        r
+                    }
+                    (None, Some(f)) => {
+                        let r = f.center_circle_radius();
+                        derived.push(format!("centre circle radius {r:.3} m from the rules"));
+                        r
+                    }
+                    (None, None) => {
+                        return Err(ProtocolError::MissingField {
+                            field: "SSL_GeometryFieldSize.center_circle_radius (nor drawn)",
+                        });
+                    }
+                }
+            }
+        };
+        let goal_width = if self.goal_width > 0.0 {
+            self.goal_width
+        } else if let Some(f) = rules {
+            derived.push(format!("goal width {:.3} m from the rules (0 sent)", f.goal_width()));
+            f.goal_width()
+        } else {
+            return Err(ProtocolError::InvalidGeometry {
+                field: "SSL_GeometryFieldSize.goal_width",
+                value: 0.0,
+            });
+        };
+        let facts = FieldFacts {
+            length_m: self.field_length,
+            width_m: self.field_width,
+            goal_width_m: goal_width,
+            goal_depth_m: self.goal_depth,
+            boundary_width_m: self.boundary_width,
+            center_circle_radius_m: center_circle,
+            defense_area: DefenseAreaShape::Rectangle { depth_m: depth, width_m: width },
+        };
+        Ok(DerivedField { field: FieldGeometry::new(facts)?, derived })
+    }
+
+    /// Depth and width of the defense area (m) from the drawn lines: a front line
+    /// (`…PenaltyStretch`) gives both, else a side line (`…Field…PenaltyStretch`, from the
+    /// goal line to the front corner) gives the depth and, with its `y`, the width.
+    fn defense_area_from_lines(&self) -> Option<(f64, f64)> {
+        use SslFieldShapeType as S;
+        let named = |shape: S, name: &str| {
+            self.lines.iter().find(|l| l.shape == Some(shape) || l.name == name)
+        };
+        let half = self.half_length();
+        let front = named(S::LeftPenaltyStretch, "LeftPenaltyStretch")
+            .or_else(|| named(S::RightPenaltyStretch, "RightPenaltyStretch"));
+        if let Some(l) = front {
+            let depth = half - 0.5 * (l.p1.x.abs() + l.p2.x.abs());
+            let width = (l.p2.y - l.p1.y).abs();
+            if depth > 0.0 && width > 0.0 {
+                return Some((depth, width));
+            }
+        }
+        let side = [
+            (S::LeftFieldLeftPenaltyStretch, "LeftFieldLeftPenaltyStretch"),
+            (S::LeftFieldRightPenaltyStretch, "LeftFieldRightPenaltyStretch"),
+            (S::RightFieldLeftPenaltyStretch, "RightFieldLeftPenaltyStretch"),
+            (S::RightFieldRightPenaltyStretch, "RightFieldRightPenaltyStretch"),
+        ]
+        .into_iter()
+        .find_map(|(shape, name)| named(shape, name))?;
+        let depth = (side.p2.x - side.p1.x).abs();
+        let width = 2.0 * 0.5 * (side.p1.y.abs() + side.p2.y.abs());
+        (depth > 0.0 && width > 0.0).then_some((depth, width))
     }
 
     /// Half the field length, m: the `x` of the opponent goal line when own goal is at `−x`.
@@ -404,6 +536,88 @@ pub fn field_geometry_to_wire(geometry: &VisionGeometry) -> Result<SslGeometryDa
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn line(
+        name: &str,
+        shape: Option<SslFieldShapeType>,
+        p1: (f64, f64),
+        p2: (f64, f64),
+    ) -> FieldLine {
+        FieldLine {
+            name: name.into(),
+            p1: Point2::new(p1.0, p1.1),
+            p2: Point2::new(p2.0, p2.1),
+            thickness: 0.01,
+            shape,
+        }
+    }
+
+    /// A packet as grSim sends it: sizes but no penalty-area size, the defense areas drawn
+    /// as named lines (division B of the rules: 9 × 6 m, defense area 1 × 2 m).
+    fn grsim_like() -> VisionGeometry {
+        VisionGeometry {
+            defense_area_depth: None,
+            defense_area_width: None,
+            center_circle_radius: None,
+            ..VisionGeometry::division_b()
+        }
+    }
+
+    #[test]
+    fn the_defense_area_comes_from_the_penalty_stretch_lines() {
+        let mut g = grsim_like();
+        g.lines = vec![
+            line("LeftPenaltyStretch", None, (-3.5, -1.0), (-3.5, 1.0)),
+            line("LeftFieldLeftPenaltyStretch", None, (-4.5, -1.0), (-3.5, -1.0)),
+        ];
+        let d = g.derive_field().unwrap();
+        assert!((d.field.defense_depth() - 1.0).abs() < 1e-12);
+        assert!((d.field.defense_half_width() - 1.0).abs() < 1e-12);
+        assert!(d.derived.iter().any(|s| s.contains("field lines")), "{:?}", d.derived);
+        // Only the side lines, by shape type and with other names.
+        g.lines = vec![line(
+            "x",
+            Some(SslFieldShapeType::RightFieldRightPenaltyStretch),
+            (4.5, 1.0),
+            (3.5, 1.0),
+        )];
+        let d = g.derive_field().unwrap();
+        assert!((d.field.defense_depth() - 1.0).abs() < 1e-12);
+        assert!((d.field.defense_half_width() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn without_sizes_or_lines_the_divisions_rules_fill_in() {
+        let d = grsim_like().derive_field().unwrap();
+        assert_eq!(d.field, FieldGeometry::division_b());
+        assert_eq!(d.derived.len(), 2, "{:?}", d.derived);
+        let mut a = VisionGeometry { defense_area_depth: None, ..VisionGeometry::division_a() };
+        a.arcs = vec![FieldArc {
+            name: "CenterCircle".into(),
+            center: Point2::origin(),
+            radius: 0.5,
+            a1: 0.0,
+            a2: std::f64::consts::TAU,
+            thickness: 0.01,
+            shape: None,
+        }];
+        a.center_circle_radius = None;
+        let d = a.derive_field().unwrap();
+        assert_eq!(d.field, FieldGeometry::division_a());
+        assert!(d.derived.iter().any(|s| s.contains("field arcs")), "{:?}", d.derived);
+        // A packet that carries everything derives nothing.
+        assert!(VisionGeometry::division_a().derive_field().unwrap().derived.is_empty());
+    }
+
+    #[test]
+    fn an_unknown_field_without_sizes_and_an_unplayable_one_are_refused() {
+        let odd = VisionGeometry { field_length: 20.0, field_width: 3.0, ..grsim_like() };
+        assert!(matches!(odd.derive_field(), Err(ProtocolError::MissingField { .. })));
+        let wide = VisionGeometry { defense_area_width: Some(7.0), ..VisionGeometry::division_b() };
+        assert!(matches!(wide.derive_field(), Err(ProtocolError::Field(_))));
+        let deep = VisionGeometry { defense_area_depth: Some(5.0), ..VisionGeometry::division_b() };
+        assert!(matches!(deep.derive_field(), Err(ProtocolError::Field(_))));
+    }
 
     #[test]
     fn presets_have_the_rule_dimensions() {

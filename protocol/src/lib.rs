@@ -98,7 +98,7 @@ pub use codec::{FILE_DESCRIPTOR_SET, decode};
 pub use error::ProtocolError;
 pub use frame::{BallObservation, RobotObservation, VisionFrame, m_to_mm, mm_to_m};
 pub use geometry::{
-    ChipModel, FieldArc, FieldLine, VisionGeometry, field_geometry_from_wire,
+    ChipModel, DerivedField, FieldArc, FieldLine, VisionGeometry, field_geometry_from_wire,
     field_geometry_to_wire,
 };
 pub use limits::{Bounded, ElementCounts, Repeated, Schema, count_elements, max_element_heap};
