@@ -76,6 +76,18 @@ impl<W: Write + Seek> MatchLog<W> {
         Ok(Self { writer, channels, sequence: 0, last_flush_ns: 0 })
     }
 
+    /// Adds the protobuf channel of `topic` if the log does not carry it yet (every log
+    /// carries [`Topic::ALL`]).
+    pub fn add_topic(&mut self, topic: Topic) -> Result<()> {
+        if !self.channels.contains_key(&topic) {
+            let (message, data) = topic.schema();
+            let schema = self.writer.add_schema(message, "protobuf", &data)?;
+            let id = self.writer.add_channel(schema, topic.name(), "protobuf", &BTreeMap::new())?;
+            self.channels.insert(topic, id);
+        }
+        Ok(())
+    }
+
     /// Adds a JSON channel on `topic` whose messages follow the JSON schema `schema`
     /// (named `schema_name`); returns its id for [`MatchLog::write_to`].
     pub fn add_json_channel(

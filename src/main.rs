@@ -416,6 +416,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     println!("log written to {}", out.display());
                 }
             }
+            // A damaged input was replayed up to the damage; the exit code says so.
+            if let Some(damage) = &summary.damage {
+                eprintln!("smallsize: {} is damaged: {damage}", options.input.display());
+                return Ok(ExitCode::from(3));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Some(Cmd::SimServer(a)) => {

@@ -159,6 +159,12 @@ pub struct ReplaySummary {
     pub first_capture_s: f64,
     /// Whether `t_capture` is on the recorder's clock (within a day of the receive time).
     pub capture_is_receive_clock: bool,
+    /// Tracked-vision packets (type 5, `TrackerWrapperPacket`), replayed to their own
+    /// channel `/vision/tracked`.
+    pub tracked_packets: u64,
+    /// Where and why reading stopped before the end of the input (a truncated or corrupt
+    /// file); every complete record before it was replayed. `None`: read to the end.
+    pub damage: Option<String>,
     /// Messages written to the output.
     pub logged: u32,
     /// Wall time of the replay, s.
@@ -228,6 +234,16 @@ impl fmt::Display for ReplaySummary {
                 r.hold_last_rms[1] * 1e3,
                 r.hold_last_rms[2]
             )?;
+        }
+        if self.tracked_packets > 0 {
+            writeln!(
+                f,
+                "tracked vision: {} packets (replayed to /vision/tracked)",
+                self.tracked_packets
+            )?;
+        }
+        if let Some(damage) = &self.damage {
+            writeln!(f, "the input is damaged, reading stopped early: {damage}")?;
         }
         writeln!(
             f,
@@ -349,44 +365,71 @@ impl Track {
 enum Recorded {
     Vision { receive_ns: u64, payload: Vec<u8> },
     Referee { receive_ns: u64, payload: Vec<u8> },
+    Tracked { receive_ns: u64, payload: Vec<u8> },
 }
 
-/// Reads every vision and referee message of the file, raw bytes kept.
-fn read_input(path: &Path) -> Result<(&'static str, Vec<Recorded>)> {
+/// What [`read_input`] read: the format, every complete message in order, and where and
+/// why reading stopped early, if it did.
+struct Input {
+    format: &'static str,
+    recorded: Vec<Recorded>,
+    damage: Option<String>,
+}
+
+/// Reads every vision, tracked-vision and referee message of the file, raw bytes kept.
+/// A damaged file (truncated, corrupt compression, a bad record) keeps every complete
+/// message before the damage and says where reading stopped; only a file that is neither
+/// format, or unreadable from the start, is an error.
+fn read_input(path: &Path) -> Result<Input> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut out = Vec::new();
+    let mut recorded = Vec::new();
     if bytes.starts_with(mcap::MAGIC) {
         let stream = mcap::MessageStream::new(&bytes)
             .with_context(|| format!("{} is not a readable MCAP file", path.display()))?;
-        for message in stream {
-            let message = message.with_context(|| format!("in {}", path.display()))?;
+        let mut damage = None;
+        for (n, message) in stream.enumerate() {
+            let message = match message {
+                Ok(m) => m,
+                Err(e) => {
+                    damage = Some(format!("after {n} messages: {e}"));
+                    break;
+                }
+            };
             let receive_ns = message.log_time;
             let payload = message.data.into_owned();
             match message.channel.topic.as_str() {
-                "/vision" => out.push(Recorded::Vision { receive_ns, payload }),
-                "/referee" => out.push(Recorded::Referee { receive_ns, payload }),
+                "/vision" => recorded.push(Recorded::Vision { receive_ns, payload }),
+                "/referee" => recorded.push(Recorded::Referee { receive_ns, payload }),
+                "/vision/tracked" => recorded.push(Recorded::Tracked { receive_ns, payload }),
                 _ => {}
             }
         }
-        return Ok(("mcap", out));
+        return Ok(Input { format: "mcap", recorded, damage });
     }
     let mut reader = LogReader::new(Cursor::new(bytes))
         .with_context(|| format!("{} is neither an SSL log file nor an MCAP", path.display()))?;
-    while let Some(record) =
-        reader.next_record().with_context(|| format!("in {}", path.display()))?
-    {
-        let receive_ns = u64::try_from(record.timestamp_ns).unwrap_or(0);
-        match record.message_type {
-            MessageType::Vision2014 => {
-                out.push(Recorded::Vision { receive_ns, payload: record.payload })
+    let mut damage = None;
+    loop {
+        let record = match reader.next_record() {
+            Ok(Some(r)) => r,
+            Ok(None) => break,
+            Err(e) => {
+                damage = Some(format!("after {} records: {e}", recorded.len()));
+                break;
             }
-            MessageType::Referee2013 => {
-                out.push(Recorded::Referee { receive_ns, payload: record.payload })
+        };
+        let receive_ns = u64::try_from(record.timestamp_ns).unwrap_or(0);
+        let payload = record.payload;
+        match record.message_type {
+            MessageType::Vision2014 => recorded.push(Recorded::Vision { receive_ns, payload }),
+            MessageType::Referee2013 => recorded.push(Recorded::Referee { receive_ns, payload }),
+            MessageType::VisionTracker2020 => {
+                recorded.push(Recorded::Tracked { receive_ns, payload })
             }
             _ => {}
         }
     }
-    Ok(("ssl-log", out))
+    Ok(Input { format: "ssl-log", recorded, damage })
 }
 
 const RAW_SCHEMA: &str = r#"{"type": "object", "properties": {
@@ -435,9 +478,14 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// Replays `options.input`, writes the MCAP and returns the summary.
 pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
     let wall = MonotonicClock::start();
-    let (format, recorded) = read_input(&options.input)?;
+    let Input { format, recorded, damage } = read_input(&options.input)?;
     if recorded.is_empty() {
-        bail!("{} holds no vision or referee messages", options.input.display());
+        match &damage {
+            Some(d) => {
+                bail!("{} is damaged before its first message: {d}", options.input.display())
+            }
+            None => bail!("{} holds no vision or referee messages", options.input.display()),
+        }
     }
     let table = TrackerGains::new(&options.noise, GRID_S, MAX_STEPS)
         .context("the replay filter's gains")?;
@@ -463,7 +511,12 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
         None => None,
     };
 
-    let mut summary = ReplaySummary { format, ..ReplaySummary::default() };
+    let mut summary = ReplaySummary { format, damage, ..ReplaySummary::default() };
+    if let Some(log) = &mut log
+        && recorded.iter().any(|r| matches!(r, Recorded::Tracked { .. }))
+    {
+        log.add_topic(Topic::Tracked)?;
+    }
     let mut merger =
         CameraMerger::new(MergeSettings { max_frame_age: MERGE_AGE_S, ..MergeSettings::default() });
     let mut tracks: BTreeMap<(u8, u8), Track> = BTreeMap::new();
@@ -472,6 +525,14 @@ pub fn replay(options: &ReplayOptions) -> Result<ReplaySummary> {
     let (mut first_ns, mut last_ns) = (u64::MAX, 0u64);
     for message in &recorded {
         match message {
+            Recorded::Tracked { receive_ns, payload } => {
+                first_ns = first_ns.min(*receive_ns);
+                last_ns = last_ns.max(*receive_ns);
+                summary.tracked_packets += 1;
+                if let Some(log) = &mut log {
+                    log.write(Topic::Tracked, *receive_ns, payload)?;
+                }
+            }
             Recorded::Referee { receive_ns, payload } => {
                 first_ns = first_ns.min(*receive_ns);
                 last_ns = last_ns.max(*receive_ns);

@@ -32,6 +32,9 @@ pub enum Topic {
     Scene,
     /// The field lines and goals (`foxglove.SceneUpdate`), re-sent once a second.
     SceneField,
+    /// Tracked vision (`TrackerWrapperPacket`) as a tracker sent it; replayed logs only
+    /// (not in [`Topic::ALL`], the channels every match log carries).
+    Tracked,
 }
 
 impl Topic {
@@ -56,6 +59,7 @@ impl Topic {
             Topic::Estimates => "/estimates",
             Topic::Scene => "/scene",
             Topic::SceneField => "/scene/field",
+            Topic::Tracked => "/vision/tracked",
         }
     }
 
@@ -64,6 +68,7 @@ impl Topic {
         match self {
             Topic::Vision => ("SSL_WrapperPacket", FILE_DESCRIPTOR_SET.to_vec()),
             Topic::Referee => ("Referee", FILE_DESCRIPTOR_SET.to_vec()),
+            Topic::Tracked => ("TrackerWrapperPacket", FILE_DESCRIPTOR_SET.to_vec()),
             Topic::CommandsBlue | Topic::CommandsYellow => {
                 ("RobotControl", FILE_DESCRIPTOR_SET.to_vec())
             }

@@ -188,3 +188,68 @@ fn a_file_that_is_no_log_is_refused_with_an_error() {
     assert!(stderr.contains("smallsize:") && !stderr.contains("panicked"), "{stderr}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn a_truncated_log_replays_up_to_the_damage_and_exits_non_zero() {
+    let bytes = std::fs::read(LOG).expect("the vendored recording is present");
+    let dir = scratch("truncated");
+    let cut = dir.join("cut.log.gz");
+    std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    let out = dir.join("cut.mcap");
+    let run = Command::new(env!("CARGO_BIN_EXE_smallsize"))
+        .arg("replay")
+        .arg(&cut)
+        .arg("--json")
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("damaged"), "{stderr}");
+    let s: Value = serde_json::from_slice(&run.stdout).expect("the summary is JSON");
+    assert!(s["damage"].is_string(), "{s}");
+    // About 60 % of the 1435 vision packets come before the cut (the gzip stream is
+    // compressed evenly enough), each of them replayed.
+    let vision = s["vision_packets"].as_u64().unwrap();
+    assert!((500..1435).contains(&vision), "{vision} vision packets");
+    // Nothing replayed is lost: the MCAP written is complete and replays to the same counts.
+    let again = replay_json(&out, &dir.join("again.mcap"));
+    assert!(again["damage"].is_null(), "{again}");
+    for key in ["vision_packets", "detection_frames", "referee_packets"] {
+        assert_eq!(again[key], s[key], "{key}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn tracked_vision_records_replay_to_their_own_channel() {
+    use prost::Message;
+    use smallsize_protocol::{LogWriter, MessageType, wire};
+    let mut writer = LogWriter::new(Vec::new()).unwrap();
+    for k in 0..10i64 {
+        let packet = wire::TrackerWrapperPacket {
+            uuid: "tracker".into(),
+            source_name: Some("test".into()),
+            tracked_frame: None,
+        };
+        writer
+            .write_record(k * 16_000_000, MessageType::VisionTracker2020, &packet.encode_to_vec())
+            .unwrap();
+    }
+    let dir = scratch("tracked");
+    let log = dir.join("tracked.log");
+    std::fs::write(&log, writer.finish().unwrap()).unwrap();
+    let out = dir.join("tracked.mcap");
+    let s = replay_json(&log, &out);
+    assert_eq!(s["tracked_packets"], 10, "{s}");
+    // The channel holds them with their schema: the reference reader decodes all ten.
+    let reader = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/read_mcap.py");
+    let read = Command::new("python3").arg(reader).arg(&out).output().expect("python3 runs");
+    assert!(read.status.success(), "{}", String::from_utf8_lossy(&read.stderr));
+    let report: Value = serde_json::from_slice(&read.stdout).expect("the reader prints JSON");
+    assert_eq!(report["/vision/tracked"], 10, "{report}");
+    // And the MCAP replays to the same.
+    assert_eq!(replay_json(&out, &dir.join("again.mcap"))["tracked_packets"], 10);
+    std::fs::remove_dir_all(&dir).ok();
+}
