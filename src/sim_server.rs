@@ -163,13 +163,12 @@ impl ServerSummary {
     }
 }
 
+/// The error code of a move command the simulator does not support.
+pub const UNSUPPORTED_MOVE: &str = "UNSUPPORTED_MOVE";
+
 /// One simulator error for a response.
 fn error(code: &str, message: String) -> wire::SimulatorError {
-    wire::SimulatorError {
-        code: Some(code.into()),
-        unsupported_capability: None,
-        message: Some(message),
-    }
+    wire::SimulatorError { code: Some(code.into()), message: Some(message) }
 }
 
 /// The simulator commands a `RobotControl` asks for, and the errors for what it cannot
@@ -207,13 +206,10 @@ pub fn commands_from_wire(
                 }
             }
             Some(robot_move_command::Command::WheelVelocity(_)) => {
-                errors.push(wire::SimulatorError {
-                    code: Some("UNSUPPORTED_MOVE".into()),
-                    unsupported_capability: Some(
-                        wire::SimulatorCapability::MoveWheelVelocity as i32,
-                    ),
-                    message: Some(format!("robot {id}: wheel velocities are not supported")),
-                });
+                errors.push(error(
+                    UNSUPPORTED_MOVE,
+                    format!("robot {id}: wheel velocities are not supported"),
+                ));
                 continue;
             }
         };
@@ -319,7 +315,8 @@ pub fn teleports_from_wire(
 pub fn geometry_packet(config: &SimConfig) -> Result<Vec<u8>> {
     let geometry =
         field_geometry_to_wire(&smallsize_protocol::VisionGeometry::from_field(&config.field))?;
-    Ok(wire::SslWrapperPacket { detection: None, geometry: Some(geometry) }.encode_to_vec())
+    Ok(wire::SslWrapperPacket { detection: None, geometry: Some(geometry), source: None }
+        .encode_to_vec())
 }
 
 /// Receives one datagram without blocking: its bytes and sender, or `None`.
@@ -415,10 +412,7 @@ impl Server {
             .iter()
             .filter(|c| c.id <= 15)
             .map(|c| wire::RobotFeedback {
-                id: wire::RobotId {
-                    id: Some(c.id),
-                    team: Some(smallsize_protocol::team_to_wire(team)),
-                },
+                id: c.id,
                 dribbler_ball_contact: Some(holder == Some((team, c.id as u8))),
                 custom: None,
             })
@@ -758,10 +752,8 @@ mod tests {
         let (cmds, errors) = commands_from_wire(&control, |_| Some(0.0));
         assert!(cmds.is_empty());
         assert_eq!(errors.len(), 2);
-        assert_eq!(
-            errors[0].unsupported_capability,
-            Some(wire::SimulatorCapability::MoveWheelVelocity as i32)
-        );
+        assert_eq!(errors[0].code.as_deref(), Some(UNSUPPORTED_MOVE));
+        assert!(errors[0].message.as_deref().is_some_and(|m| m.contains("wheel")));
     }
 
     fn teleport_robot(team: wire::Team, id: u32) -> wire::TeleportRobot {

@@ -227,6 +227,7 @@ fn at_the_limits() -> (Vec<u8>, Vec<u8>) {
     geometry.field.field_lines = vec![SslFieldLineSegment::default(); n(Repeated::FieldLines)];
     geometry.field.field_arcs = vec![SslFieldCircularArc::default(); n(Repeated::FieldArcs)];
     let mut vision = SslWrapperPacket {
+        source: None,
         detection: Some(SslDetectionFrame {
             balls: vec![SslDetectionBall::default(); n(Repeated::DetectionBalls)],
             robots_yellow: vec![SslDetectionRobot::default(); n(Repeated::RobotsYellow)],

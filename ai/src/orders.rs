@@ -70,7 +70,6 @@ pub fn grsim_packet(team: Team, timestamp: f64, orders: &[Order]) -> wire::GrSim
                 id: u32::from(o.id),
                 kickspeedx: kx as f32,
                 kickspeedz: kz as f32,
-                triggermode: None,
                 veltangent: o.velocity.linear.x as f32,
                 velnormal: o.velocity.linear.y as f32,
                 velangular: o.velocity.angular as f32,

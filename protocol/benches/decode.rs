@@ -29,6 +29,7 @@ fn camera_packet(camera_id: u32) -> Vec<u8> {
         height: Some(150.0),
     };
     SslWrapperPacket {
+        source: None,
         detection: Some(SslDetectionFrame {
             frame_number: 123_456,
             t_capture: 1_700_000_000.016 + 0.001 * f64::from(camera_id),
@@ -80,6 +81,7 @@ fn grid_packets() -> Vec<Vec<u8>> {
                 height: Some(150.0),
             };
             SslWrapperPacket {
+                source: None,
                 detection: Some(SslDetectionFrame {
                     frame_number: 99,
                     t_capture: 1_700_000_000.016,

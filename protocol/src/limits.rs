@@ -73,6 +73,9 @@ pub enum Repeated {
     /// Bytes (not elements) of every `RobotFeedback.custom` (a `google.protobuf.Any`),
     /// together: prost copies a `bytes` field twice while decoding it.
     FeedbackCustomBytes,
+    /// Simulator-specific `google.protobuf.Any`s of a simulator configuration:
+    /// `RobotSpecs.custom` of every robot and `RealismConfig.custom`, together.
+    SimulatorCustom,
     /// `SimulationSyncResponse.detection`: one detection frame per camera.
     SyncDetectionFrames,
     /// Balls of every frame of a `SimulationSyncResponse`.
@@ -81,7 +84,7 @@ pub enum Repeated {
     SyncDetectionRobots,
 }
 
-const COUNTED: usize = 24;
+const COUNTED: usize = 25;
 
 impl Repeated {
     /// Every counted field.
@@ -107,6 +110,7 @@ impl Repeated {
         Repeated::GrSimRobotCommands,
         Repeated::GrSimReplacements,
         Repeated::FeedbackCustomBytes,
+        Repeated::SimulatorCustom,
         Repeated::SyncDetectionFrames,
         Repeated::SyncDetectionBalls,
         Repeated::SyncDetectionRobots,
@@ -136,6 +140,7 @@ impl Repeated {
             Repeated::GrSimRobotCommands => "grSim_Commands.robot_commands",
             Repeated::GrSimReplacements => "grSim_Replacement.robots",
             Repeated::FeedbackCustomBytes => "RobotFeedback.custom (bytes)",
+            Repeated::SimulatorCustom => "RobotSpecs.custom, RealismConfig.custom",
             Repeated::SyncDetectionFrames => "SimulationSyncResponse.detection",
             Repeated::SyncDetectionBalls => "SimulationSyncResponse.detection.balls",
             Repeated::SyncDetectionRobots => "SimulationSyncResponse.detection.robots_*",
@@ -192,6 +197,10 @@ impl Repeated {
             // Simulator-specific feedback: a few flags per robot in an `Any` with a type
             // URL of some 40 characters; 128 bytes for each of 32 robots.
             Repeated::FeedbackCustomBytes => 4096,
+            // Simulator-specific extensions: one per robot (32 robots) or a few for the
+            // realism settings; a command carrying both for every robot exceeds 32 and
+            // is refused (send the two in separate commands).
+            Repeated::SimulatorCustom => 32,
             // Division A uses up to 8 cameras: 16 frames, each within the limits of a
             // single frame: 16 × 16 balls, 16 × 32 robots of both teams.
             Repeated::SyncDetectionFrames => 16,
@@ -226,6 +235,7 @@ impl Repeated {
             // The bytes are in the datagram already; prost's second copy of one value
             // is what this charges (1.5 × the limit covers it).
             Repeated::FeedbackCustomBytes => 1,
+            Repeated::SimulatorCustom => size_of::<prost_types::Any>(),
             Repeated::SyncDetectionFrames => size_of::<wire::SslDetectionFrame>(),
             Repeated::SyncDetectionBalls => size_of::<wire::SslDetectionBall>(),
             Repeated::SyncDetectionRobots => size_of::<wire::SslDetectionRobot>(),
@@ -402,8 +412,8 @@ static REFEREE: Schema = Schema {
 static ANY: Schema = Schema { fields: &[(1, Rule::Text), (2, Rule::Text)] };
 static ROBOT_FEEDBACK: Schema =
     Schema { fields: &[(3, Rule::Bytes(Repeated::FeedbackCustomBytes, &ANY))] };
-/// `SimulatorError`: `code` (1), `message` (3).
-static SIMULATOR_ERROR: Schema = Schema { fields: &[(1, Rule::Text), (3, Rule::Text)] };
+/// `SimulatorError`: `code` (1), `message` (2).
+static SIMULATOR_ERROR: Schema = Schema { fields: &[(1, Rule::Text), (2, Rule::Text)] };
 static ROBOT_CONTROL_RESPONSE: Schema = Schema {
     fields: &[
         (1, Rule::Elements(Repeated::SimulatorErrors, Some(&SIMULATOR_ERROR))),
@@ -416,8 +426,18 @@ static ROBOT_CONTROL: Schema =
     Schema { fields: &[(1, Rule::Elements(Repeated::RobotCommands, None))] };
 static SIMULATOR_CONTROL: Schema =
     Schema { fields: &[(2, Rule::Elements(Repeated::TeleportRobots, None))] };
+/// `RobotSpecs`: its simulator-specific `custom` (14).
+static ROBOT_SPECS: Schema =
+    Schema { fields: &[(14, Rule::Elements(Repeated::SimulatorCustom, Some(&ANY)))] };
+/// `RealismConfig`: its simulator-specific `custom` (1).
+static REALISM_CONFIG: Schema =
+    Schema { fields: &[(1, Rule::Elements(Repeated::SimulatorCustom, Some(&ANY)))] };
 static SIMULATOR_CONFIG: Schema = Schema {
-    fields: &[(1, Rule::Message(&GEOMETRY)), (2, Rule::Elements(Repeated::RobotSpecs, None))],
+    fields: &[
+        (1, Rule::Message(&GEOMETRY)),
+        (2, Rule::Elements(Repeated::RobotSpecs, Some(&ROBOT_SPECS))),
+        (3, Rule::Message(&REALISM_CONFIG)),
+    ],
 };
 static SIMULATOR_COMMAND: Schema = Schema {
     fields: &[(1, Rule::Message(&SIMULATOR_CONTROL)), (2, Rule::Message(&SIMULATOR_CONFIG))],

@@ -226,7 +226,11 @@ pub fn vision_frame_to_wire(frame: &VisionFrame) -> Result<SslDetectionFrame, Pr
 
 /// Wraps [`vision_frame_to_wire`] in an `SSL_WrapperPacket` without geometry.
 pub fn wrapper_from_vision_frame(frame: &VisionFrame) -> Result<SslWrapperPacket, ProtocolError> {
-    Ok(SslWrapperPacket { detection: Some(vision_frame_to_wire(frame)?), geometry: None })
+    Ok(SslWrapperPacket {
+        detection: Some(vision_frame_to_wire(frame)?),
+        geometry: None,
+        source: None,
+    })
 }
 
 /// Encodes a [`VisionFrame`] as the bytes of one vision UDP packet.

@@ -82,6 +82,7 @@ fn all_events(events: &[GameEvent], total: &mut u32, origins: &mut u32) {
 fn wrapper() -> impl Strategy<Value = SslWrapperPacket> {
     (0usize..5, 0usize..12, 0usize..12, proptest::option::of((0usize..20, 0usize..5, 0usize..9)))
         .prop_map(|(balls, yellow, blue, geometry)| SslWrapperPacket {
+            source: None,
             detection: Some(SslDetectionFrame {
                 balls: vec![SslDetectionBall { confidence: 0.5, ..Default::default() }; balls],
                 robots_yellow: vec![SslDetectionRobot { x: 1.0, ..Default::default() }; yellow],
@@ -267,6 +268,7 @@ fn one_element_over_a_limit_is_refused_and_the_limit_itself_accepted() {
     for extra in [0, 1] {
         let n = Repeated::RobotsBlue.limit() as usize + extra;
         let packet = SslWrapperPacket {
+            source: None,
             detection: Some(SslDetectionFrame {
                 robots_blue: vec![SslDetectionRobot::default(); n],
                 ..Default::default()

@@ -48,6 +48,7 @@ fn sample_wrapper() -> SslWrapperPacket {
         height: Some(150.0),
     };
     SslWrapperPacket {
+        source: None,
         detection: Some(SslDetectionFrame {
             frame_number: 7,
             t_capture: 1.0,

@@ -5,6 +5,7 @@ use nalgebra::Point2;
 use proptest::collection::vec;
 use proptest::option;
 use proptest::prelude::*;
+use prost::Message;
 
 use smallsize_protocol::wire::{self, *};
 use smallsize_protocol::{
@@ -188,7 +189,7 @@ fn geometry_data() -> impl Strategy<Value = SslGeometryData> {
 
 fn wrapper() -> impl Strategy<Value = SslWrapperPacket> {
     (option::of(detection_frame()), option::of(geometry_data()))
-        .prop_map(|(detection, geometry)| SslWrapperPacket { detection, geometry })
+        .prop_map(|(detection, geometry)| SslWrapperPacket { detection, geometry, source: None })
 }
 
 fn tracker() -> impl Strategy<Value = TrackerWrapperPacket> {
@@ -320,6 +321,7 @@ fn team_info() -> impl Strategy<Value = referee::TeamInfo> {
                 (can, max, intent, left),
             )| {
                 referee::TeamInfo {
+                    hull_color: None,
                     name,
                     score,
                     red_cards,
@@ -480,7 +482,7 @@ fn simulator_command() -> impl Strategy<Value = SimulatorCommand> {
             mass,
             max_linear_kick_speed: kick,
             max_chip_kick_speed: kick,
-            dribbler_width: radius,
+            center_to_dribbler: radius,
             limits: mass.map(|m| RobotLimits {
                 acc_speedup_absolute_max: Some(m),
                 vel_absolute_max: kick,
@@ -492,12 +494,15 @@ fn simulator_command() -> impl Strategy<Value = SimulatorCommand> {
                 back_left: r,
                 front_left: r,
             }),
-            custom_specs: mass.map(|m| RobotSpecsCustom {
-                spec: Some(robot_specs_custom::Spec::Erforce(RobotSpecErForce {
-                    shoot_radius: Some(m),
-                    dribbler_height: None,
-                })),
-            }),
+            // Simulator-specific specs travel packed in an `Any`.
+            custom: mass
+                .map(|m| prost_types::Any {
+                    type_url: "type.googleapis.com/RobotSpecErForce".into(),
+                    value: RobotSpecErForce { shoot_radius: Some(m), dribbler_height: None }
+                        .encode_to_vec(),
+                })
+                .into_iter()
+                .collect(),
         });
     let config = (
         option::of(geometry_data()),
@@ -509,12 +514,11 @@ fn simulator_command() -> impl Strategy<Value = SimulatorCommand> {
             geometry,
             robot_specs,
             realism_config: delay.map(|d| RealismConfig {
-                custom: Some(RealismConfigCustom {
-                    config: Some(realism_config_custom::Config::Erforce(RealismConfigErForce {
-                        vision_delay: Some(d),
-                        ..Default::default()
-                    })),
-                }),
+                custom: vec![prost_types::Any {
+                    type_url: "type.googleapis.com/RealismConfigErForce".into(),
+                    value: RealismConfigErForce { vision_delay: Some(d), ..Default::default() }
+                        .encode_to_vec(),
+                }],
             }),
             vision_port,
         });
@@ -523,18 +527,13 @@ fn simulator_command() -> impl Strategy<Value = SimulatorCommand> {
 }
 
 fn simulator_error() -> impl Strategy<Value = SimulatorError> {
-    (option::of(text()), option::of(1i32..5), option::of(text())).prop_map(
-        |(code, unsupported_capability, message)| SimulatorError {
-            code,
-            unsupported_capability,
-            message,
-        },
-    )
+    (option::of(text()), option::of(text()))
+        .prop_map(|(code, message)| SimulatorError { code, message })
 }
 
 fn robot_control_response() -> impl Strategy<Value = RobotControlResponse> {
     let feedback =
-        (robot_id(), option::of(any::<bool>()), option::of((text(), vec(any::<u8>(), 0..8))))
+        (0u32..16, option::of(any::<bool>()), option::of((text(), vec(any::<u8>(), 0..8))))
             .prop_map(|(id, contact, custom)| RobotFeedback {
                 id,
                 dribbler_ball_contact: contact,
@@ -545,16 +544,12 @@ fn robot_control_response() -> impl Strategy<Value = RobotControlResponse> {
 }
 
 fn grsim_packet() -> impl Strategy<Value = GrSimPacket> {
-    let command = (
-        (0u32..16, f(), f(), option::of(0i32..3), f()),
-        (f(), f(), any::<bool>(), any::<bool>(), option::of(f())),
-    )
-        .prop_map(|((id, kx, kz, triggermode, vt), (vn, va, spinner, wheelsspeed, w))| {
-            GrSimRobotCommand {
+    let command =
+        ((0u32..16, f(), f(), f()), (f(), f(), any::<bool>(), any::<bool>(), option::of(f())))
+            .prop_map(|((id, kx, kz, vt), (vn, va, spinner, wheelsspeed, w))| GrSimRobotCommand {
                 id,
                 kickspeedx: kx,
                 kickspeedz: kz,
-                triggermode,
                 veltangent: vt,
                 velnormal: vn,
                 velangular: va,
@@ -564,8 +559,7 @@ fn grsim_packet() -> impl Strategy<Value = GrSimPacket> {
                 wheel2: w,
                 wheel3: w,
                 wheel4: w,
-            }
-        });
+            });
     let commands = (0.0f64..1e9, any::<bool>(), vec(command, 0..4)).prop_map(
         |(timestamp, isteamyellow, robot_commands)| GrSimCommands {
             timestamp,
