@@ -12,8 +12,11 @@ pub const FILE_DESCRIPTOR_SET: &[u8] =
 
 /// Decodes one message of type `M` from `bytes`, after checking its element counts.
 ///
-/// Lenient as protobuf is: unknown fields are skipped, unknown enum values are kept as
-/// their integer, absent proto2 `required` fields read as zero. Malformed bytes
+/// Lenient where protobuf is: unknown fields are skipped, unknown enum values are kept as
+/// their integer. Strict where SSL software relies on the schema: a message (or
+/// sub-message) without a field its proto2 definition marks `required` is refused with
+/// [`ProtocolError::MissingRequired`] instead of reading the field as zero (a referee
+/// message cut before its `command` would otherwise read as HALT). Malformed bytes
 /// (truncation, wrong wire types, length prefixes beyond the buffer, nesting deeper than
 /// 100) give [`ProtocolError::Decode`]. Before prost runs, an allocation-free walk of the
 /// wire format ([`count_elements`](crate::count_elements)) counts the elements of every
@@ -36,7 +39,15 @@ pub(crate) fn decode_named<M: Bounded>(
     message: &'static str,
 ) -> Result<M, ProtocolError> {
     match check::<M>(bytes) {
-        Ok(()) => M::decode(bytes).map_err(|source| ProtocolError::Decode { message, source }),
+        Ok(()) => {
+            let decoded =
+                M::decode(bytes).map_err(|source| ProtocolError::Decode { message, source })?;
+            // Only what decodes is checked for absent required fields: a malformed
+            // message keeps prost's description of what is wrong.
+            crate::required::check(bytes, M::NAME)
+                .map_err(|m| ProtocolError::MissingRequired { message, field: m.0 })?;
+            Ok(decoded)
+        }
         Err(ScanError::TooMany { field, count }) => {
             Err(ProtocolError::TooManyElements { field: field.name(), count, limit: field.limit() })
         }

@@ -58,6 +58,14 @@ pub enum ProtocolError {
         /// The id on the wire.
         id: u32,
     },
+    /// A message lacks a field its proto2 definition marks `required`.
+    #[error("`{message}` lacks its required field `{field}`")]
+    MissingRequired {
+        /// The message type decoded.
+        message: &'static str,
+        /// The missing field, `Message.field`.
+        field: &'static str,
+    },
     /// A field is missing that the conversion needs.
     #[error("missing field `{field}`")]
     MissingField {

@@ -91,6 +91,7 @@ mod geometry;
 mod limits;
 mod logfile;
 mod referee;
+mod required;
 mod vision;
 pub mod wire;
 

@@ -145,12 +145,29 @@ fn wrong_wire_type_is_a_decode_error() {
 
 #[test]
 fn unknown_fields_and_enum_values_are_tolerated() {
-    let mut bytes = decode_referee(&[]).unwrap().encode_to_vec();
+    let mut bytes = smallsize_protocol::wire::Referee::default().encode_to_vec();
     // Field 99 varint 7 (unknown), command = 200 (unknown enum value).
     bytes.extend_from_slice(&[0x98, 0x06, 0x07, 0x20, 0xc8, 0x01]);
     let wire = decode_referee(&bytes).unwrap();
     let state = referee_from_wire(&wire).unwrap();
     assert_eq!(state.command, smallsize_types::RefereeCommand::Unknown(200));
+}
+
+/// What the wire never sent is never acted on: a referee datagram without its `command`
+/// (an empty one, or one cut short) is refused, not read as HALT.
+#[test]
+fn a_message_without_a_required_field_is_refused() {
+    assert!(matches!(
+        decode_referee(&[]),
+        Err(ProtocolError::MissingRequired { field: "Referee.packet_timestamp", .. })
+    ));
+    let full = smallsize_protocol::wire::Referee::default().encode_to_vec();
+    assert!(decode_referee(&full).is_ok());
+    // Every strict prefix that still parses lacks a required field (the required ones
+    // come first and last in prost's field order): none is accepted.
+    for cut in 0..full.len() {
+        assert!(decode_referee(&full[..cut]).is_err(), "a {cut}-byte prefix was accepted");
+    }
 }
 
 #[test]
