@@ -43,6 +43,12 @@ use crate::topics::Topic;
 const TICK_HZ: f64 = 60.0;
 /// Datagrams read from one socket per loop pass at most.
 const MAX_READS_PER_PASS: usize = 512;
+/// Wall time one loop pass may spend receiving and decoding at most, s: under a flood
+/// the rest waits in the socket buffer (and is dropped by the kernel when it overflows),
+/// the tick comes first.
+const RECV_BUDGET_S: f64 = 0.004;
+/// Wall time one pass receives at least, s, even when the tick is already due.
+const MIN_RECV_S: f64 = 0.0005;
 /// Receive buffer asked for on the vision and referee sockets, bytes.
 const RECV_BUFFER_BYTES: usize = 4 << 20;
 
@@ -124,6 +130,11 @@ pub struct PlaySummary {
     pub response_errors: u64,
     /// AI tick wall times, µs, sorted at the end.
     pub tick_micros: Vec<u64>,
+    /// Longest wall time between two ticks, s.
+    pub max_tick_gap_s: f64,
+    /// Loop passes whose receiving ended at the time budget with datagrams possibly left
+    /// (a flood, or a slow machine): the tick went first.
+    pub receive_cut_short: u64,
     /// Wall time, s.
     pub wall_s: f64,
     /// Messages written to the MCAP log.
@@ -136,6 +147,11 @@ impl PlaySummary {
             return 0;
         }
         self.tick_micros[((self.tick_micros.len() - 1) as f64 * q).round() as usize]
+    }
+
+    /// Ticks per wall second over the run (60 when the AI kept pace at real time).
+    pub fn tick_hz(&self) -> f64 {
+        if self.wall_s > 0.0 { self.ticks as f64 / self.wall_s } else { 0.0 }
     }
 
     /// The summary as one JSON object.
@@ -155,6 +171,9 @@ impl PlaySummary {
             "send_errors": self.send_errors,
             "responses": self.responses,
             "response_errors": self.response_errors,
+            "tick_hz": self.tick_hz(),
+            "max_tick_gap_ms": 1e3 * self.max_tick_gap_s,
+            "receive_cut_short": self.receive_cut_short,
             "tick_us_median": self.quantile(0.5),
             "tick_us_p99": self.quantile(0.99),
             "wall_s": self.wall_s,
@@ -315,12 +334,26 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
     let mut skipped_radio = BTreeSet::new();
     let mut last_geometry_error: Option<String> = None;
     eprintln!("play {name}: waiting for a geometry packet on {} (vision) …", options.vision);
+    let mut last_tick_wall: Option<f64> = None;
     loop {
         let wall = clock.elapsed_s();
         if wall >= end || stop.load(Ordering::Relaxed) {
             break;
         }
+        // Receiving is bounded in time as well as in count: it stops when the next tick
+        // is due (but reads at least MIN_RECV_S), and after RECV_BUDGET_S at most.
+        let until_tick = next_tick / options.speed - wall;
+        let deadline = wall + until_tick.clamp(MIN_RECV_S, RECV_BUDGET_S);
+        let mut cut_short = false;
+        let mut out_of_time = |clock: &MonotonicClock| {
+            let over = clock.elapsed_s() >= deadline;
+            cut_short |= over;
+            over
+        };
         for _ in 0..MAX_READS_PER_PASS {
+            if out_of_time(&clock) {
+                break;
+            }
             let Some(bytes) = try_recv(&vision, &mut buf) else { break };
             match parse_vision(bytes) {
                 Ok(packets) => {
@@ -384,6 +417,11 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
         }
         for _ in 0..MAX_READS_PER_PASS {
             let Some(referee) = &referee else { break };
+            // The referee gets its own share: a vision flood must not starve it.
+            if clock.elapsed_s() >= deadline + MIN_RECV_S {
+                cut_short = true;
+                break;
+            }
             let Some(bytes) = try_recv(referee, &mut buf) else { break };
             match parse_referee(bytes) {
                 Ok(r) => {
@@ -394,8 +432,10 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
                 Err(_) => summary.bad_referee += 1,
             }
         }
+        summary.receive_cut_short += u64::from(cut_short);
         if let Sink::Udp { socket, grsim: false, .. } = &sink {
-            while let Some(reply) = try_recv(socket, &mut buf) {
+            for _ in 0..MAX_READS_PER_PASS {
+                let Some(reply) = try_recv(socket, &mut buf) else { break };
                 summary.responses += 1;
                 if let Ok(r) = smallsize_protocol::decode::<
                     smallsize_protocol::wire::RobotControlResponse,
@@ -416,6 +456,10 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
         {
             // Keep the 60 Hz grid; after a long stall, restart it instead of bursting.
             next_tick = if now - next_tick > 0.1 { now } else { next_tick } + 1.0 / TICK_HZ;
+            if let Some(last) = last_tick_wall {
+                summary.max_tick_gap_s = summary.max_tick_gap_s.max(wall - last);
+            }
+            last_tick_wall = Some(wall);
             let started = clock.elapsed();
             if log.is_some() {
                 for frame in &pending {
@@ -481,10 +525,11 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
             next_status = wall + options.status_every_s;
             let state = last_referee.as_ref().map(|r| format!("{:?}", r.command));
             eprintln!(
-                "play {name}: {:.1} s  ticks {}  vision {} (bad {}, refused detections {})  \
-                 referee {} (bad {}) {}  sent {}  stale ticks {}",
+                "play {name}: {:.1} s  ticks {} ({:.1} Hz)  vision {} (bad {}, refused \
+                 detections {})  referee {} (bad {}) {}  sent {}  stale ticks {}",
                 wall,
                 summary.ticks,
+                summary.ticks as f64 / wall.max(1e-9),
                 summary.vision_packets,
                 summary.bad_vision,
                 summary.refused_detections,

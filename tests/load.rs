@@ -266,6 +266,9 @@ fn play_keeps_its_tick_and_memory_under_a_junk_flood_and_listens_only_where_told
         "tick_hz": (tick_hz * 10.0).round() / 10.0,
         "sender_hz": (sender_hz * 10.0).round() / 10.0,
         "stale_ticks": n(&summary, "stale_ticks"),
+        "reported_tick_hz": summary["tick_hz"],
+        "max_tick_gap_ms": summary["max_tick_gap_ms"],
+        "receive_cut_short": summary["receive_cut_short"],
         "vision_per_s": vision_rate.round(),
         "server_vision_per_s": server_vision_rate.round(),
         "vm_hwm_bytes": hwm,
@@ -296,6 +299,12 @@ fn play_keeps_its_tick_and_memory_under_a_junk_flood_and_listens_only_where_told
         "ticks {tick_hz:.1} Hz, sender {sender_hz:.1}"
     );
     assert!((tick_hz / TICK_HZ - 1.0).abs() < 0.2, "ticks at {tick_hz:.1} Hz");
+    // play reports its tick rate itself (over its whole run, the wait for geometry
+    // included, so lower), and no tick came more than a quarter second after the last.
+    let reported = summary["tick_hz"].as_f64().unwrap();
+    assert!(reported > 0.0 && reported <= tick_hz * 1.05, "reported {reported:.1} Hz");
+    let gap = summary["max_tick_gap_ms"].as_f64().unwrap();
+    assert!(gap < 250.0, "a tick came {gap:.0} ms after the last");
     // The real stream got through: vision never went stale for long, and arrived at (nearly)
     // the rate it was sent.
     assert!(n(&summary, "stale_ticks") * 10 < ticks, "stale: {summary}");
