@@ -6,8 +6,10 @@ use std::fs;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use smallsize_ai::AiConfig;
 use smallsize_board::{ReportFormat, Verdict};
-use smallsize_planning::{Algorithm, parse_scene, run_scene};
+use smallsize_planning::{Algorithm, parse_scene};
+use smallsize_types::Team;
 
 use crate::clock::MonotonicClock;
 
@@ -17,14 +19,21 @@ pub fn plan(scene_path: &Path, algorithm: Algorithm, svg_path: Option<&Path>) ->
     let text = fs::read_to_string(scene_path)
         .with_context(|| format!("cannot read scene file {}", scene_path.display()))?;
     let scene = parse_scene(&text).with_context(|| format!("in {}", scene_path.display()))?;
+    // Timed apart: the planner query exactly as the match runs it for one robot (the
+    // default per-robot node budget of one AI frame), then the smoothing the tool adds.
+    let budget = AiConfig::new(Team::Blue).planner_nodes_per_robot;
+    let mut query = scene.query(algorithm)?;
     let clock = MonotonicClock::start();
-    let run = run_scene(&scene, algorithm)?;
+    let plan = query.plan(Some(budget))?;
     let micros = clock.elapsed().as_micros() as u64;
+    let smoothing = MonotonicClock::start();
+    let run = query.finish(plan);
+    let smoothing_micros = smoothing.elapsed().as_micros() as u64;
     if let Some(svg) = svg_path {
         fs::write(svg, run.to_svg())
             .with_context(|| format!("cannot write SVG {}", svg.display()))?;
     }
-    Ok(run.to_json(micros))
+    Ok(run.to_json(micros, smoothing_micros))
 }
 
 /// Runs the board checks on the TOML description in `config` (the thesis board when

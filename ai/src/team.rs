@@ -65,8 +65,6 @@ const RESYNC_SPEED_MPS: f64 = 0.5;
 /// Frames beyond the configured delay by which a measurement may be older and still be
 /// moved forward to the estimator's delayed time.
 const MAX_EXTRA_AGE_FRAMES: usize = 2;
-/// Planner iterations (rejected extensions included) allowed per node of budget.
-const ITERATIONS_PER_NODE: usize = 4;
 
 /// Tuning of one team's AI; [`AiConfig::new`] gives the defaults.
 #[derive(Debug, Clone)]
@@ -715,19 +713,14 @@ impl TeamAi {
         let start: Point2<f64> = current.translation.vector.into();
         let goal: Point2<f64> = intent.target.translation.vector.into();
         let Some(tracked) = self.robots.get_mut(&id) else { return (zero, Vec::new(), 0, false) };
-        // The frame's budget: nodes, and iterations (asked every 16) so a tree whose
-        // extensions are mostly rejected stops too.
-        let mut asked = 0usize;
-        let mut within_budget = |nodes: usize| {
-            asked += 16;
-            nodes < node_budget && asked < ITERATIONS_PER_NODE * node_budget
-        };
-        let plan = tracked.planner.plan_within(
+        // The frame's budget: nodes, and iterations so a tree whose extensions are mostly
+        // rejected stops too.
+        let plan = tracked.planner.plan_with_budget(
             &obstacles,
             start,
             goal,
             &mut tracked.cache,
-            &mut within_budget,
+            node_budget,
         );
         let (path, nodes, partial) = match plan {
             Ok(p) => {

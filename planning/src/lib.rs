@@ -87,8 +87,11 @@ mod world;
 
 pub use error::PlanningError;
 pub use geometry::{Circle, Obstacle, QuarterCircleArea, Rect};
-pub use rrt::{Algorithm, NearestGrid, Outcome, Plan, Planner, PlannerConfig, WaypointCache};
-pub use scene::{FieldJson, ObstacleJson, Scene, SceneRun, parse_scene, run_scene};
+pub use rrt::{
+    Algorithm, ITERATIONS_PER_NODE, NearestGrid, Outcome, Plan, Planner, PlannerConfig,
+    WaypointCache,
+};
+pub use scene::{FieldJson, ObstacleJson, Scene, SceneQuery, SceneRun, parse_scene, run_scene};
 pub use smooth::{QpSmoothed, QpSmoothing, cut_corners, path_length, reroute, shortcut, smooth_qp};
 pub use trajectory::{BangBang1d, BangBang2d, Limits, Trajectory};
 pub use world::World;

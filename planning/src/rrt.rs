@@ -242,6 +242,10 @@ struct Node {
 
 const NIL: u32 = u32::MAX;
 
+/// Iterations (rejected extensions included) [`Planner::plan_with_budget`] allows per node
+/// of its budget.
+pub const ITERATIONS_PER_NODE: usize = 4;
+
 /// Nearest-neighbour index of the tree: a uniform grid over the bounds, each cell a linked
 /// list of node indices, searched ring by ring outwards (restricted to the occupied cells)
 /// until no unsearched cell can hold a closer point. Cells are invalidated by a generation
@@ -525,6 +529,28 @@ impl Planner {
         cache: &mut WaypointCache,
     ) -> Result<Plan, PlanningError> {
         self.plan_within(world, start, goal, cache, &mut |_| true)
+    }
+
+    /// As [`Planner::plan`], within a per-query budget of `node_budget` tree nodes and
+    /// [`ITERATIONS_PER_NODE`] iterations per node (rejected extensions count too, so a
+    /// tree whose extensions mostly fail stops as well): what an AI frame grants one robot.
+    /// A search that runs out returns its partial path; the waypoint cache and the next
+    /// frame continue it.
+    pub fn plan_with_budget(
+        &mut self,
+        world: &World,
+        start: Point2<f64>,
+        goal: Point2<f64>,
+        cache: &mut WaypointCache,
+        node_budget: usize,
+    ) -> Result<Plan, PlanningError> {
+        // keep_going is asked every 16 iterations.
+        let mut asked = 0usize;
+        let mut within = |nodes: usize| {
+            asked += 16;
+            nodes < node_budget && asked < ITERATIONS_PER_NODE * node_budget
+        };
+        self.plan_within(world, start, goal, cache, &mut within)
     }
 
     /// As [`Planner::plan`], with a caller-supplied time budget: `keep_going(nodes)` is asked

@@ -205,20 +205,74 @@ pub struct SceneRun {
     pub tree: Vec<(Point2<f64>, Point2<f64>)>,
 }
 
+/// One query of a scene, split in the two steps a caller times apart (this crate reads
+/// no clock): [`SceneQuery::plan`], the planner query exactly as an AI frame runs it
+/// (within a per-robot node budget), then [`SceneQuery::finish`], the smoothing the scene
+/// tool adds for its drawing and path length (the match drives the planner's path).
+#[derive(Debug)]
+pub struct SceneQuery {
+    world: World,
+    planner: Planner,
+    cache: WaypointCache,
+    start: Point2<f64>,
+    goal: Point2<f64>,
+}
+
+impl Scene {
+    /// Prepares a query with `algorithm` (default configuration, the scene's seed, an
+    /// empty waypoint cache).
+    ///
+    /// # Errors
+    /// Invalid scene values, as [`Scene::world`].
+    pub fn query(&self, algorithm: Algorithm) -> Result<SceneQuery, PlanningError> {
+        let world = self.world()?;
+        let mut config = PlannerConfig::new(algorithm);
+        config.seed = self.seed;
+        Ok(SceneQuery {
+            world,
+            planner: Planner::new(config)?,
+            cache: WaypointCache::default(),
+            start: self.start.into(),
+            goal: self.goal.into(),
+        })
+    }
+}
+
+impl SceneQuery {
+    /// The planner query: unbounded (`None`: the configuration's own node and iteration
+    /// caps) or within `node_budget` nodes ([`Planner::plan_with_budget`]).
+    ///
+    /// # Errors
+    /// A start or goal that is not finite, or no free point near them.
+    pub fn plan(&mut self, node_budget: Option<usize>) -> Result<Plan, PlanningError> {
+        match node_budget {
+            Some(n) => self.planner.plan_with_budget(
+                &self.world,
+                self.start,
+                self.goal,
+                &mut self.cache,
+                n,
+            ),
+            None => self.planner.plan(&self.world, self.start, self.goal, &mut self.cache),
+        }
+    }
+
+    /// Smooths `plan` ([`reroute`], corner cutting, convex smoothing) and collects the tree.
+    pub fn finish(self, plan: Plan) -> SceneRun {
+        let path = final_path(&self.world, &plan);
+        let length = path_length(&path);
+        let tree = self.planner.tree_edges().collect();
+        SceneRun { world: self.world, plan, path, length, tree }
+    }
+}
+
 /// Plans the scene with `algorithm` (default configuration, the scene's seed, an empty
 /// waypoint cache), then shortcuts, re-routes ([`reroute`]), cuts corners (3 passes) and
 /// smooths the path. No clock is read: the caller times this call.
 pub fn run_scene(scene: &Scene, algorithm: Algorithm) -> Result<SceneRun, PlanningError> {
-    let world = scene.world()?;
-    let mut config = PlannerConfig::new(algorithm);
-    config.seed = scene.seed;
-    let mut planner = Planner::new(config)?;
-    let mut cache = WaypointCache::default();
-    let plan = planner.plan(&world, scene.start.into(), scene.goal.into(), &mut cache)?;
-    let path = final_path(&world, &plan);
-    let length = path_length(&path);
-    let tree = planner.tree_edges().collect();
-    Ok(SceneRun { world, plan, path, length, tree })
+    let mut query = scene.query(algorithm)?;
+    let plan = query.plan(None)?;
+    Ok(query.finish(plan))
 }
 
 /// Shortcut, re-routing, corner cutting, then convex smoothing of the free part (an escape
@@ -237,8 +291,10 @@ fn final_path(world: &World, plan: &Plan) -> Vec<Point2<f64>> {
 }
 
 impl SceneRun {
-    /// Result JSON with the caller-measured planning time `micros`, µs.
-    pub fn to_json(&self, micros: u64) -> String {
+    /// Result JSON with the caller-measured time of the planner query `micros` and of the
+    /// smoothing `smoothing_micros`, µs: `path` and `length` are the smoothed path,
+    /// `planner_length` the planner's own path (what an AI frame drives).
+    pub fn to_json(&self, micros: u64, smoothing_micros: u64) -> String {
         let status = match self.plan.outcome {
             Outcome::Direct => "direct",
             Outcome::Reached => "reached",
@@ -248,8 +304,10 @@ impl SceneRun {
         serde_json::json!({
             "path": path,
             "length": self.length,
+            "planner_length": path_length(&self.plan.path),
             "nodes": self.plan.nodes,
             "micros": micros,
+            "smoothing_micros": smoothing_micros,
             "status": status,
         })
         .to_string()
@@ -401,8 +459,11 @@ mod tests {
             assert!(world.is_path_free(&run.path));
             assert_eq!(run.path[0], Point2::new(-4.0, 0.0));
             assert_eq!(*run.path.last().unwrap(), Point2::new(4.0, 0.0));
-            let v: serde_json::Value = serde_json::from_str(&run.to_json(42)).unwrap();
+            let v: serde_json::Value = serde_json::from_str(&run.to_json(42, 7)).unwrap();
             assert_eq!(v["micros"], 42);
+            assert_eq!(v["smoothing_micros"], 7);
+            // Smoothing never lengthens the planner's path.
+            assert!(v["planner_length"].as_f64().unwrap() >= run.length - 1e-9);
             assert_eq!(v["nodes"].as_u64().unwrap() as usize, run.plan.nodes);
             let len = v["length"].as_f64().unwrap();
             let pts = v["path"].as_array().unwrap();
