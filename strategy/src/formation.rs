@@ -52,22 +52,14 @@ const FALLBACK_DIR: Vector2<f64> = Vector2::new(-1.0, 0.0);
 /// How far ahead along the grown defense-area boundary a robot in the band aims, m.
 const BAND_STEP_M: f64 = 0.05;
 
-/// The least distance to the defense area of `end` along the segment `a`–`b`, m. The
-/// distance to a convex set is convex along a segment, so a ternary search finds it.
+/// The least distance to the defense area of `end` along the segment `a`–`b`, m.
 fn least_distance_along(
     field: &FieldGeometry,
     end: FieldEnd,
     a: Point2<f64>,
     b: Point2<f64>,
 ) -> f64 {
-    let dist = |t: f64| field.defense_area_distance(a + (b - a) * t, end);
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..100 {
-        let m1 = lo + (hi - lo) / 3.0;
-        let m2 = hi - (hi - lo) / 3.0;
-        if dist(m1) < dist(m2) { hi = m2 } else { lo = m1 }
-    }
-    dist(0.5 * (lo + hi)).min(dist(0.0)).min(dist(1.0))
+    field.defense_area_distance_to_segment(a, b, end)
 }
 
 fn unit(v: Vector2<f64>) -> Vector2<f64> {
@@ -198,20 +190,9 @@ pub fn arc_intersection(G: Point2<f64>, C: Point2<f64>, r: f64, B: Point2<f64>) 
 }
 
 /// Distance along the ray `G + t·dir` (from a point inside the area) at which the distance
-/// to our defense area first reaches `clearance`, found by bisection (the distance to a
-/// convex set is convex along a line, so it is monotone once positive).
+/// to our defense area first reaches `clearance`.
 fn ray_exit(field: &FieldGeometry, G: Point2<f64>, dir: Vector2<f64>, clearance: f64) -> f64 {
-    let f = |t: f64| field.defense_area_distance(G + dir * t, FieldEnd::Ours) - clearance;
-    let (mut lo, mut hi) = (0.0, 1.0);
-    while f(hi) < 0.0 && hi < 1e3 {
-        lo = hi;
-        hi *= 2.0;
-    }
-    for _ in 0..80 {
-        let mid = 0.5 * (lo + hi);
-        if f(mid) < 0.0 { lo = mid } else { hi = mid }
-    }
-    hi
+    field.defense_area_exit(G, dir, clearance, FieldEnd::Ours)
 }
 
 /// Defenders around our defense area (thesis §5.4, 5.12–5.19) for `count` robots.

@@ -367,6 +367,107 @@ impl FieldGeometry {
         }
     }
 
+    /// The least distance from the segment `a`–`b` to the defense area of `end` (0 when
+    /// they meet), m, team frame. Exact for the rectangular area (the nearest pair of two
+    /// disjoint convex polygons has a vertex of one of them); for the 2013 quarter
+    /// circles a ternary search (the distance to a convex set is convex along a segment).
+    pub fn defense_area_distance_to_segment(
+        &self,
+        a: Point2<f64>,
+        b: Point2<f64>,
+        end: FieldEnd,
+    ) -> f64 {
+        match self.facts.defense_area {
+            DefenseAreaShape::Rectangle { depth_m, width_m } => {
+                let (a, b) = (self.local_of(a, end), self.local_of(b, end));
+                let (lo, hi) = ((0.0, -width_m / 2.0), (depth_m, width_m / 2.0));
+                if segment_meets_box(a, b, lo, hi) {
+                    return 0.0;
+                }
+                let corners = [(lo.0, lo.1), (lo.0, hi.1), (hi.0, lo.1), (hi.0, hi.1)];
+                let to_box = |p: (f64, f64)| {
+                    let du = (lo.0 - p.0).max(p.0 - hi.0).max(0.0);
+                    let dv = (lo.1 - p.1).max(p.1 - hi.1).max(0.0);
+                    du.hypot(dv)
+                };
+                corners
+                    .iter()
+                    .map(|&c| point_segment_distance(c, a, b))
+                    .fold(to_box(a).min(to_box(b)), f64::min)
+            }
+            DefenseAreaShape::QuarterCircles { .. } => {
+                let dist = |t: f64| self.defense_area_distance(a + (b - a) * t, end);
+                let (mut lo, mut hi) = (0.0, 1.0);
+                // (2/3)^90 < 1e-15: the interval is at the precision of t.
+                for _ in 0..90 {
+                    let m1 = lo + (hi - lo) / 3.0;
+                    let m2 = hi - (hi - lo) / 3.0;
+                    if dist(m1) < dist(m2) { hi = m2 } else { lo = m1 }
+                }
+                dist(0.5 * (lo + hi)).min(dist(0.0)).min(dist(1.0))
+            }
+        }
+    }
+
+    /// How far along the ray `from + t·dir` (`dir` a unit vector, `from` within the
+    /// defense area of `end` grown by `clearance`) the ray leaves that grown area: the
+    /// largest `t ≥ 0` with distance ≤ `clearance`, m. Exact for the rectangular area (a
+    /// box grown by a rounded margin: the slab exit, then the corner circle); for the 2013
+    /// quarter circles a bisection.
+    pub fn defense_area_exit(
+        &self,
+        from: Point2<f64>,
+        dir: Vector2<f64>,
+        clearance: f64,
+        end: FieldEnd,
+    ) -> f64 {
+        let c = clearance.max(0.0);
+        if let DefenseAreaShape::Rectangle { depth_m, width_m } = self.facts.defense_area {
+            let (pu, pv) = self.local_of(from, end);
+            // The local frame mirrors x for their end.
+            let (du, dv) = match end {
+                FieldEnd::Ours => (dir.x, dir.y),
+                FieldEnd::Theirs => (-dir.x, dir.y),
+            };
+            let (lo, hi) = ((0.0, -width_m / 2.0), (depth_m, width_m / 2.0));
+            // Exit of the box grown by c on every side.
+            let exit = |p: f64, d: f64, lo: f64, hi: f64| {
+                if d > 0.0 {
+                    (hi + c - p) / d
+                } else if d < 0.0 {
+                    (lo - c - p) / d
+                } else {
+                    f64::INFINITY
+                }
+            };
+            let t = exit(pu, du, lo.0, hi.0).min(exit(pv, dv, lo.1, hi.1)).max(0.0);
+            let (qu, qv) = (pu + t * du, pv + t * dv);
+            let outside_u = qu < lo.0 || qu > hi.0;
+            let outside_v = qv < lo.1 || qv > hi.1;
+            if !(outside_u && outside_v) {
+                return t;
+            }
+            // In a corner region: the exit is on the circle of radius c about the corner.
+            let (cu, cv) = (qu.clamp(lo.0, hi.0), qv.clamp(lo.1, hi.1));
+            let (wu, wv) = (pu - cu, pv - cv);
+            // |w + t d|² = c²: t² + 2(w·d)t + |w|² − c² = 0, the larger root.
+            let bd = wu * du + wv * dv;
+            let disc = bd * bd - (wu * wu + wv * wv - c * c);
+            return (-bd + disc.max(0.0).sqrt()).max(0.0);
+        }
+        let f = |t: f64| self.defense_area_distance(from + dir * t, end) - c;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while f(hi) < 0.0 && hi < 1e3 {
+            lo = hi;
+            hi *= 2.0;
+        }
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 { lo = mid } else { hi = mid }
+        }
+        hi
+    }
+
     /// Whether `p` lies closer than `margin` metres to the defense area of `end`
     /// (`margin = 0`: strictly inside).
     pub fn in_defense_area(&self, p: Point2<f64>, end: FieldEnd, margin: f64) -> bool {
@@ -474,6 +575,41 @@ impl FieldGeometry {
     }
 }
 
+/// Whether the segment `a`–`b` meets the axis-aligned box `lo`–`hi` (Liang–Barsky).
+fn segment_meets_box(a: (f64, f64), b: (f64, f64), lo: (f64, f64), hi: (f64, f64)) -> bool {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, d, lo, hi) in [(a.0, b.0 - a.0, lo.0, hi.0), (a.1, b.1 - a.1, lo.1, hi.1)] {
+        if d == 0.0 {
+            if p < lo || p > hi {
+                return false;
+            }
+            continue;
+        }
+        let (mut e0, mut e1) = ((lo - p) / d, (hi - p) / d);
+        if e0 > e1 {
+            std::mem::swap(&mut e0, &mut e1);
+        }
+        t0 = t0.max(e0);
+        t1 = t1.min(e1);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+fn point_segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+}
+
 /// A division of the current rules: its field and how many robots a team fields.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Division {
@@ -577,6 +713,37 @@ mod tests {
     }
 
     proptest! {
+        /// The closed forms against a second algorithm: dense sampling along the segment,
+        /// and bisection along the ray.
+        #[test]
+        fn segment_distance_and_ray_exit_match_sampling(
+            which in 0usize..3, theirs in any::<bool>(),
+            ax in -7.0f64..7.0, ay in -5.0f64..5.0, bx in -7.0f64..7.0, by in -5.0f64..5.0,
+            phi in -3.2f64..3.2, clearance in 0.0f64..0.6, s in 0.0f64..1.0, w in -1.0f64..1.0,
+        ) {
+            let f = fields()[which];
+            let end = if theirs { FieldEnd::Theirs } else { FieldEnd::Ours };
+            let (a, b) = (Point2::new(ax, ay), Point2::new(bx, by));
+            let d = f.defense_area_distance_to_segment(a, b, end);
+            let sampled = (0..=4000)
+                .map(|k| f.defense_area_distance(a + (b - a) * (k as f64 / 4000.0), end))
+                .fold(f64::INFINITY, f64::min);
+            // Sampling only over-estimates, by at most half a sample spacing.
+            let spacing = (b - a).norm() / 4000.0;
+            prop_assert!(d <= sampled + 1e-9 && d >= sampled - spacing, "{d} vs {sampled}");
+            // A start inside the grown area: a point of the area's front edge region.
+            let g = f.goal_center(end);
+            let inward = if theirs { -1.0 } else { 1.0 };
+            let from = g + Vector2::new(inward * s * f.defense_depth(), w * f.defense_half_width());
+            prop_assume!(f.defense_area_distance(from, end) < clearance - 1e-6 || clearance == 0.0
+                && f.defense_area_distance(from, end) == 0.0);
+            let dir = Vector2::new(phi.cos(), phi.sin());
+            let t = f.defense_area_exit(from, dir, clearance, end);
+            let at = |t: f64| f.defense_area_distance(from + dir * t, end);
+            prop_assert!((at(t) - clearance).abs() < 1e-6, "distance {} at the exit", at(t));
+            prop_assert!(at(t + 1e-4) > clearance - 1e-9);
+        }
+
         #[test]
         fn polygon_vertices_are_on_the_grown_boundary(
             which in 0usize..3, margin in 0.0f64..0.5, theirs in any::<bool>()
