@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use prost::Message;
-use smallsize_ai::{AiConfig, AiError, Order, PlayingField, TeamAi, TickReport, robot_control};
+use smallsize_ai::{
+    AiConfig, AiError, DelayEstimate, Order, PlayingField, TeamAi, TickReport, robot_control,
+};
 use smallsize_protocol::{RefereeState, encode_vision_frame, referee_to_wire};
 use smallsize_sim::{
     Dribbler, Drive, EstimatorFigures, KickRequest, KickStats, KickTracker, SimCommand, SimConfig,
@@ -27,6 +29,9 @@ pub const SCENE_PERIOD_S: f64 = 1.0 / 30.0;
 pub const FIELD_PERIOD_S: f64 = 1.0;
 /// Half duration of the default built-in match, s (simulated; the SSL rules: 5 minutes).
 pub const DEFAULT_HALF_S: f64 = 300.0;
+/// Vision latency the built-in match simulates unless told otherwise, frames (the
+/// thesis's measurement).
+pub const DEFAULT_SIM_DELAY_FRAMES: u32 = 8;
 
 /// The SSL division.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -46,7 +51,8 @@ pub struct MatchOptions {
     pub half_s: f64,
     /// Seed of the simulator (the planners' seeds follow from it).
     pub seed: u64,
-    /// Vision latency, frames.
+    /// Vision latency the simulator adds, frames (what the AIs compensate is
+    /// [`AiConfig::vision_delay`] of `ai`: measured, or fixed).
     pub vision_delay_frames: u32,
     /// Vision position noise σ, m.
     pub vision_noise_m: f64,
@@ -59,8 +65,8 @@ pub struct MatchOptions {
     pub live: Option<std::net::SocketAddr>,
     /// Simulated seconds per wall second with `live` (ignored without it).
     pub speed: f64,
-    /// The AI's settings for both teams (team, frame period, vision delay and planner
-    /// seed are set by the match).
+    /// The AI's settings for both teams (team, frame period and planner seed are set by the
+    /// match).
     pub ai: AiConfig,
 }
 
@@ -113,8 +119,12 @@ pub struct MatchSummary {
     pub possession: (f64, f64),
     /// Estimator error over both teams.
     pub errors: EstimatorFigures,
-    /// Vision delay the match ran with, frames.
+    /// Vision delay the match simulated, frames.
     pub vision_delay_frames: u32,
+    /// The vision delay blue and yellow compensated at the end, and how they found it.
+    pub compensated_delay: [DelayEstimate; 2],
+    /// Share of blue's and yellow's ticks that compensated the simulated delay exactly.
+    pub delay_exact_share: [f64; 2],
     /// AI tick times of blue and yellow (each one `TeamAi::tick`).
     pub ticks: [TickTimes; 2],
     /// Mean planner nodes per robot and frame.
@@ -158,6 +168,16 @@ impl std::fmt::Display for MatchSummary {
             100.0 * all.rms_compensated(),
             100.0 * all.rms_delayed()
         )?;
+        for (name, (d, share)) in
+            ["blue", "yellow"].iter().zip(self.compensated_delay.iter().zip(self.delay_exact_share))
+        {
+            writeln!(
+                f,
+                "  {name} compensated {d} at the end, the simulated {} frames in {:.1} % of ticks",
+                self.vision_delay_frames,
+                100.0 * share
+            )?;
+        }
         for (name, e) in [
             ("without contact", &self.errors.free),
             ("with a robot or wall contact in the window", &self.errors.contact),
@@ -231,7 +251,6 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
         let mut c = options.ai.clone();
         c.team = team;
         c.frame_period_s = frame_period;
-        c.vision_delay_frames = options.vision_delay_frames as usize;
         c.planner.seed = options.seed.wrapping_mul(31).wrapping_add(team as u64);
         TeamAi::new(c, field.clone())
     });
@@ -276,6 +295,7 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
     let (mut nodes, mut partial, mut robot_frames) = (0usize, 0usize, 0usize);
     let (mut blue_ball, mut yellow_ball, mut frames) = (0u64, 0u64, 0u64);
     let mut kicks = KickTracker::default();
+    let mut delay_exact = [0u64; 2];
     while sim.referee().stage != smallsize_types::Stage::PostGame && sim.time() < total_s {
         if let Some(speed) = pace {
             // Real time (× speed) for a viewer: wait until the wall clock catches up.
@@ -313,11 +333,12 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
             })
             .collect();
         pending.clear();
-        for (ai, report) in ais.iter().zip(&reports) {
+        for ((ai, report), exact) in ais.iter().zip(&reports).zip(&mut delay_exact) {
             let team = ai.config().team;
             for order in &report.orders {
                 sim.set_command(team, order.id, &sim_command(order))?;
             }
+            *exact += u64::from(report.vision_delay.frames == options.vision_delay_frames as usize);
             nodes += report.planner_nodes;
             partial += report.planner_partial;
             robot_frames += report.orders.len();
@@ -343,8 +364,8 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
                 };
                 log.write(topic, ns(sim.time()), &robot_control(&report.orders).encode_to_vec())?;
                 let truth = |id| sim.world().robot(team, id).map(|r| r.position);
-                let state =
-                    estimator_state(team, sim.time(), report, options.vision_delay_frames, &truth);
+                let delay = u32::try_from(report.vision_delay.frames).unwrap_or(u32::MAX);
+                let state = estimator_state(team, sim.time(), report, delay, &truth);
                 log.write(Topic::Estimates, ns(sim.time()), &state.encode_to_vec())?;
             }
         }
@@ -396,6 +417,8 @@ pub fn play_match(options: &MatchOptions) -> Result<MatchSummary> {
         possession: (blue_ball as f64 / with_ball, yellow_ball as f64 / with_ball),
         errors,
         vision_delay_frames: options.vision_delay_frames,
+        compensated_delay: [ais[0].vision_delay(), ais[1].vision_delay()],
+        delay_exact_share: delay_exact.map(|n| n as f64 / frames.max(1) as f64),
         ticks,
         mean_nodes: nodes as f64 / robot_frames.max(1) as f64,
         partial_fraction: partial as f64 / robot_frames.max(1) as f64,
@@ -433,8 +456,8 @@ pub struct Recording {
 }
 
 /// Plays `seconds` of a match in `division` (our AI with `ai` on both sides, planner seeds
-/// as in [`play_match`], 8 frames of delay, 1.5 mm noise) and records every tick's inputs
-/// and both teams' tick times.
+/// as in [`play_match`], 8 frames of simulated delay, 1.5 mm noise) and records every
+/// tick's inputs and both teams' tick times.
 pub fn record(division: Division, seed: u64, seconds: f64, ai: &AiConfig) -> Result<Recording> {
     let (mut config, robots) = match division {
         Division::A => (SimConfig::division_a(), 11),

@@ -11,7 +11,9 @@ use clap::{Parser, Subcommand, ValueEnum};
 use smallsize_board::ReportFormat;
 use smallsize_planning::Algorithm;
 
-use smallsize::game::{DEFAULT_HALF_S, Division, MatchOptions, play_match};
+use smallsize::game::{
+    DEFAULT_HALF_S, DEFAULT_SIM_DELAY_FRAMES, Division, MatchOptions, play_match,
+};
 use smallsize::live::DEFAULT_LIVE_ADDR;
 use smallsize::{play, replay, sim_server, tools};
 use smallsize_ai::Config;
@@ -41,10 +43,16 @@ struct MatchArgs {
     /// Seed of the simulation; the same seed plays the same match.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Vision latency in frames, simulated and compensated (default: the configuration's
-    /// `vision.delay_frames`, 8 as the thesis measured).
-    #[arg(long)]
-    vision_delay: Option<u32>,
+    /// Vision latency the AI compensates: `auto` measures it online (from capture times,
+    /// else from the lag between its commands and the motion vision reports), a number of
+    /// frames fixes it and is also the simulated latency unless --sim-vision-delay is given
+    /// (default: the configuration's `vision.delay_frames`, auto).
+    #[arg(long, value_name = "auto|FRAMES")]
+    vision_delay: Option<smallsize_ai::VisionDelay>,
+    /// Vision latency the simulator adds, frames (default: a fixed --vision-delay, else 8
+    /// as the thesis measured).
+    #[arg(long, value_name = "FRAMES")]
+    sim_vision_delay: Option<u32>,
     /// Vision position noise σ, metres.
     #[arg(long, default_value_t = 0.0015)]
     vision_noise: f64,
@@ -167,6 +175,19 @@ struct SimServerArgs {
     /// Simulator-control port (`SimulatorCommand`: teleports, speed).
     #[arg(long, default_value_t = 10300)]
     control_port: u16,
+    /// Also accept legacy grSim commands (`grSim_Packet`, either team) on this port
+    /// (grSim's own is 20011); off unless given.
+    #[arg(long)]
+    grsim_port: Option<u16>,
+    /// Keeper id of the blue team (no team command changes it during the match).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=15))]
+    blue_keeper: u8,
+    /// Keeper id of the yellow team (no team command changes it during the match).
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=15))]
+    yellow_keeper: u8,
+    /// The half blue defends in the first half; the sides switch at half time.
+    #[arg(long, value_enum, default_value = "negative")]
+    blue_side: SideArg,
     /// A robot without a new command for this long (simulated s) is stopped.
     #[arg(long, default_value_t = 0.2)]
     command_timeout: f64,
@@ -214,10 +235,12 @@ struct PlayArgs {
     /// AI seconds per wall second: match a simulator running faster than real time.
     #[arg(long, default_value_t = 1.0)]
     speed: f64,
-    /// Vision latency the estimator compensates, frames (default: the configuration's
-    /// `vision.delay_frames`, 8).
-    #[arg(long)]
-    vision_delay: Option<usize>,
+    /// Vision latency the estimator compensates: `auto` measures it online (from capture
+    /// times where vision's clock is ours, else from the lag between our commands and the
+    /// motion vision reports), or a fixed number of frames (default: the configuration's
+    /// `vision.delay_frames`, auto).
+    #[arg(long, value_name = "auto|FRAMES")]
+    vision_delay: Option<smallsize_ai::VisionDelay>,
     /// Seconds (wall) between status lines on stderr; 0 for none.
     #[arg(long, default_value_t = 1.0)]
     status_every: f64,
@@ -232,6 +255,15 @@ struct PlayArgs {
     /// Serve the same channels live to the Foxglove app (WebSocket, loopback only).
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_LIVE_ADDR)]
     live: Option<SocketAddr>,
+}
+
+/// `sim-server --blue-side`: the half of the field, by the sign of its `x`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum SideArg {
+    /// `x > 0`.
+    Positive,
+    /// `x < 0`.
+    Negative,
 }
 
 /// `--referee ADDR|none`.
@@ -334,7 +366,20 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Err(code) => return Ok(code),
     };
     // Validated by `Config::parse` (and the defaults by a unit test).
-    let ai = config.ai(smallsize_types::Team::Blue)?;
+    let mut ai = config.ai(smallsize_types::Team::Blue)?;
+    // `--vision-delay` overrides the file's `vision.delay_frames`.
+    let delay_flag = match &cli.command {
+        None => cli.game.vision_delay,
+        Some(Cmd::Play(a)) => a.vision_delay,
+        Some(_) => None,
+    };
+    if let Some(delay) = delay_flag {
+        if let smallsize_ai::VisionDelay::Fixed(n) = delay {
+            anyhow::ensure!(n <= 100, "--vision-delay must be auto or 0 to 100 frames");
+        }
+        ai.vision_delay = delay;
+        ai.vision_delay_frames = delay.initial_frames(ai.vision_delay_frames);
+    }
     match cli.command {
         None => {
             let g = cli.game;
@@ -343,9 +388,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 g.vision_noise.is_finite() && g.vision_noise >= 0.0,
                 "--vision-noise must be a non-negative number of metres"
             );
-            let vision_delay = match g.vision_delay {
-                Some(d) => d,
-                None => u32::try_from(ai.vision_delay_frames)?,
+            let vision_delay = match (g.sim_vision_delay, ai.vision_delay) {
+                (Some(d), _) => d,
+                (None, smallsize_ai::VisionDelay::Fixed(n)) => u32::try_from(n)?,
+                (None, smallsize_ai::VisionDelay::Auto) => DEFAULT_SIM_DELAY_FRAMES,
             };
             let options = MatchOptions {
                 division: g.division,
@@ -441,6 +487,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     blue_port: a.blue_port,
                     yellow_port: a.yellow_port,
                     control_port: a.control_port,
+                    grsim_port: a.grsim_port,
+                    blue_keeper: a.blue_keeper,
+                    yellow_keeper: a.yellow_keeper,
+                    blue_side: match a.blue_side {
+                        SideArg::Positive => smallsize_types::GoalSide::PositiveX,
+                        SideArg::Negative => smallsize_types::GoalSide::NegativeX,
+                    },
                     command_timeout_s: a.command_timeout,
                     vision_delay_frames: a.vision_delay,
                     vision_noise_m: a.vision_noise,
@@ -484,7 +537,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     output,
                     duration_s: a.duration,
                     speed: a.speed,
-                    vision_delay_frames: a.vision_delay.unwrap_or(ai.vision_delay_frames),
                     ai,
                     status_every_s: a.status_every,
                     log: a.log,

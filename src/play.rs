@@ -23,7 +23,8 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use prost::Message;
 use smallsize_ai::{
-    AiConfig, PlayingField, TeamAi, grsim_packet, radio_frame, robot_control, with_stops,
+    AiConfig, DelayEstimate, PlayingField, TeamAi, grsim_packet, radio_frame, robot_control,
+    with_stops,
 };
 use smallsize_kinematics::RobotGeometry;
 use smallsize_protocol::{
@@ -82,10 +83,8 @@ pub struct PlayOptions {
     pub duration_s: Option<f64>,
     /// AI seconds per wall second (1 for real matches).
     pub speed: f64,
-    /// Vision latency the estimator compensates, frames.
-    pub vision_delay_frames: usize,
-    /// The AI's settings (its vision delay and frame period are replaced by
-    /// `vision_delay_frames` and the tick rate).
+    /// The AI's settings (its frame period is replaced by the tick rate; its
+    /// [`AiConfig::vision_delay`] says whether the vision delay is measured or fixed).
     pub ai: AiConfig,
     /// Print a status line to stderr every this many wall seconds (0: never).
     pub status_every_s: f64,
@@ -139,6 +138,10 @@ pub struct PlaySummary {
     pub wall_s: f64,
     /// Messages written to the MCAP log.
     pub logged: u32,
+    /// The vision delay the AI compensated at the last tick, and how it found it.
+    pub vision_delay: Option<DelayEstimate>,
+    /// The AI's last measurement of the vision delay (`None`: not enough evidence).
+    pub measured_delay: Option<DelayEstimate>,
 }
 
 impl PlaySummary {
@@ -178,6 +181,9 @@ impl PlaySummary {
             "tick_us_p99": self.quantile(0.99),
             "wall_s": self.wall_s,
             "logged": self.logged,
+            "vision_delay_frames": self.vision_delay.map(|d| d.frames),
+            "vision_delay_source": self.vision_delay.map(|d| d.source.name()),
+            "measured_vision_delay_frames": self.measured_delay.map(|d| d.frames),
         })
     }
 }
@@ -391,8 +397,6 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
                                             }
                                             let mut config = options.ai.clone();
                                             config.team = options.team;
-                                            config.vision_delay_frames =
-                                                options.vision_delay_frames;
                                             config.frame_period_s = 1.0 / TICK_HZ;
                                             ai = Some(TeamAi::new(config, field)?);
                                             field_wire = Some(g.clone());
@@ -469,12 +473,14 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
             let mut report = ai.tick(now, std::mem::take(&mut pending), last_referee.as_ref());
             summary.tick_micros.push((clock.elapsed() - started).as_micros() as u64);
             summary.ticks += 1;
+            summary.vision_delay = Some(report.vision_delay);
+            summary.measured_delay = report.measured_delay;
             let mut orders = std::mem::take(&mut report.orders);
             with_stops(&mut orders, &mut known);
             if log.is_some() {
                 let bytes = robot_control(&orders).encode_to_vec();
                 log_message(&mut log, commands_topic, now, &bytes);
-                let delay = u32::try_from(options.vision_delay_frames).unwrap_or(u32::MAX);
+                let delay = u32::try_from(report.vision_delay.frames).unwrap_or(u32::MAX);
                 let state = estimator_state(options.team, now, &report, delay, &|_| None);
                 log_message(&mut log, Topic::Estimates, now, &state.encode_to_vec());
                 if let Some(g) = &field_wire
@@ -526,7 +532,8 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
             let state = last_referee.as_ref().map(|r| format!("{:?}", r.command));
             eprintln!(
                 "play {name}: {:.1} s  ticks {} ({:.1} Hz)  vision {} (bad {}, refused \
-                 detections {})  referee {} (bad {}) {}  sent {}  stale ticks {}",
+                 detections {})  referee {} (bad {}) {}  sent {}  stale ticks {}  vision delay \
+                 {}",
                 wall,
                 summary.ticks,
                 summary.ticks as f64 / wall.max(1e-9),
@@ -538,6 +545,7 @@ pub fn run(options: PlayOptions, stop: &AtomicBool) -> Result<PlaySummary> {
                 state.unwrap_or_else(|| "–".into()),
                 summary.commands_sent,
                 summary.stale_ticks,
+                summary.vision_delay.map_or_else(|| "–".into(), |d| d.to_string()),
             );
         }
         std::thread::sleep(Duration::from_micros(500));

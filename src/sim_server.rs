@@ -10,6 +10,26 @@
 //!   `RobotControlResponse` (errors, dribbler contact) to the sender.
 //! - Simulator control: `SimulatorCommand` on the control port (ball and robot teleports,
 //!   simulation speed), answered with a `SimulatorResponse`.
+//! - Legacy grSim commands (`--grsim-port`, off by default; grSim itself listens on 20011):
+//!   `grSim_Packet` for either team (`isteamyellow` selects it), `veltangent` / `velnormal`
+//!   / `velangular` the robot-frame forward, leftward (m/s) and turn rate (rad/s),
+//!   `kickspeedx` / `kickspeedz` a flat kick or (with `kickspeedz > 0`) a chip at their
+//!   combined speed, `spinner` the dribbler; `wheelsspeed` is refused. Replacements place
+//!   robots (`dir` in degrees, `turnon = false` takes one off) and the ball. No reply (grSim
+//!   answers on a separate status port, which this server does not serve).
+//!
+//! **The field other teams see.** The geometry packet carries the sizes and the field
+//! lines and arcs as SSL-Vision draws them (`smallsize_sim::geometry_message`). Referee
+//! messages carry the automatic referee's game events (one per foul and stoppage, upstream
+//! types; `smallsize_sim::game_event_to_wire`), each team's foul counter, yellow cards
+//! (every third foul; 120 s of play each) with their times left, placement failures, the
+//! robots it may field, and its keeper id (`--blue-keeper`, `--yellow-keeper`). The sides are
+//! chosen with `--blue-side` and switch at half time (`blue_team_on_positive_half` flips for
+//! the second half; kickoff and defense-area rules follow the sides). Neither the simulator
+//! protocol nor this server offers a way for a team to change its keeper during the match
+//! (the game controller's team protocol is not served): only the options set them. A
+//! referee packet goes out ten times per simulated second, whenever the command changes and
+//! whenever a game event is added.
 //!
 //! **Stale commands.** A robot whose last command is older than `command_timeout_s` of
 //! *simulated* time (0.2 s by default) is commanded to stop, once, until its team sends
@@ -34,7 +54,7 @@ use smallsize_protocol::{
 use smallsize_sim::{
     BallTruth, Dribbler, Drive, KickRequest, SimCommand, SimConfig, Simulator, Teleport,
 };
-use smallsize_types::{Stage, Team};
+use smallsize_types::{GoalSide, Stage, Team};
 
 use crate::clock::MonotonicClock;
 use crate::game::Division;
@@ -77,6 +97,14 @@ pub struct ServerOptions {
     pub yellow_port: u16,
     /// Simulator-control port.
     pub control_port: u16,
+    /// Legacy grSim command port (`grSim_Packet`), if served.
+    pub grsim_port: Option<u16>,
+    /// Keeper id of the blue team.
+    pub blue_keeper: u8,
+    /// Keeper id of the yellow team.
+    pub yellow_keeper: u8,
+    /// The half blue defends in the first half (the sides switch at half time).
+    pub blue_side: GoalSide,
     /// A robot whose last command is older than this (simulated s) is stopped.
     pub command_timeout_s: f64,
     /// Vision latency, frames.
@@ -106,6 +134,27 @@ pub struct TeamCounts {
     pub distance_m: f64,
 }
 
+/// Counters of the legacy grSim port.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GrSimCounts {
+    /// `grSim_Packet`s decoded.
+    pub packets: u64,
+    /// Of those, packets with blue commands.
+    pub blue_packets: u64,
+    /// Of those, packets with yellow commands.
+    pub yellow_packets: u64,
+    /// Robot commands applied.
+    pub robot_commands: u64,
+    /// Robot commands refused (unknown robot, bad values, wheel speeds).
+    pub refused: u64,
+    /// Robot and ball replacements applied.
+    pub replacements: u64,
+    /// Replacements refused.
+    pub replacements_refused: u64,
+    /// Datagrams that were not a `grSim_Packet`.
+    pub malformed: u64,
+}
+
 /// What a server run did; printed as one JSON line at the end.
 #[derive(Debug, Clone, Default)]
 pub struct ServerSummary {
@@ -129,8 +178,18 @@ pub struct ServerSummary {
     pub sim_commands: u64,
     /// Datagrams on the control port that were not a `SimulatorCommand`.
     pub sim_malformed: u64,
+    /// The legacy grSim port.
+    pub grsim: GrSimCounts,
     /// Score of blue and yellow.
     pub score: (u32, u32),
+    /// Fouls of blue and yellow.
+    pub fouls: (u32, u32),
+    /// Yellow cards of blue and yellow.
+    pub yellow_cards: (u32, u32),
+    /// Game events the referee recorded.
+    pub game_events: u32,
+    /// Whether blue defended the positive half at the end.
+    pub blue_on_positive_half: bool,
 }
 
 impl ServerSummary {
@@ -158,7 +217,21 @@ impl ServerSummary {
             "yellow": team(&self.yellow),
             "sim_commands": self.sim_commands,
             "sim_malformed": self.sim_malformed,
+            "grsim": {
+                "packets": self.grsim.packets,
+                "blue_packets": self.grsim.blue_packets,
+                "yellow_packets": self.grsim.yellow_packets,
+                "robot_commands": self.grsim.robot_commands,
+                "refused": self.grsim.refused,
+                "replacements": self.grsim.replacements,
+                "replacements_refused": self.grsim.replacements_refused,
+                "malformed": self.grsim.malformed,
+            },
             "score": {"blue": self.score.0, "yellow": self.score.1},
+            "fouls": {"blue": self.fouls.0, "yellow": self.fouls.1},
+            "yellow_cards": {"blue": self.yellow_cards.0, "yellow": self.yellow_cards.1},
+            "game_events": self.game_events,
+            "blue_on_positive_half": self.blue_on_positive_half,
         })
     }
 }
@@ -228,6 +301,84 @@ pub fn commands_from_wire(
         out.push((id, SimCommand { drive, kick, dribbler }));
     }
     (out, errors)
+}
+
+/// The team and simulator commands of a legacy `grSim_Commands`, and one refusal message
+/// per robot command it cannot apply. `isteamyellow` picks the team; `veltangent`,
+/// `velnormal` and `velangular` are the robot-frame forward and leftward speed (m/s) and
+/// the turn rate (rad/s, counter-clockwise); `kickspeedz > 0` arms a chip at the speed
+/// `hypot(kickspeedx, kickspeedz)`, else `kickspeedx > 0` a flat kick at `kickspeedx`;
+/// `spinner` turns the dribbler on. Robot ids above 15 and wheel-speed commands
+/// (`wheelsspeed`; grSim's wheel order is not the simulator's) are refused.
+pub fn grsim_commands_from_wire(
+    commands: &wire::GrSimCommands,
+) -> (Team, Vec<(u8, SimCommand)>, Vec<String>) {
+    let team = if commands.isteamyellow { Team::Yellow } else { Team::Blue };
+    let mut out = Vec::with_capacity(commands.robot_commands.len());
+    let mut refused = Vec::new();
+    for c in &commands.robot_commands {
+        let Some(id) = u8::try_from(c.id).ok().filter(|&id| id <= 15) else {
+            refused.push(format!("robot id {} is not 0…15", c.id));
+            continue;
+        };
+        if c.wheelsspeed {
+            refused.push(format!("robot {id}: wheel speeds are not supported"));
+            continue;
+        }
+        let (kx, kz) = (f64::from(c.kickspeedx), f64::from(c.kickspeedz));
+        let kick = if kz > 0.0 {
+            Some(KickRequest::Chip { speed: kx.max(0.0).hypot(kz) })
+        } else if kx > 0.0 {
+            Some(KickRequest::Flat { speed: kx })
+        } else {
+            None
+        };
+        let drive = Drive::BodyVelocity {
+            v_robot: Vector2::new(f64::from(c.veltangent), f64::from(c.velnormal)),
+            omega: f64::from(c.velangular),
+        };
+        let dribbler = if c.spinner { Dribbler::On } else { Dribbler::Off };
+        out.push((id, SimCommand { drive, kick, dribbler }));
+    }
+    (team, out, refused)
+}
+
+/// The teleports of a legacy `grSim_Replacement` (metres; a robot's `dir` in degrees;
+/// `turnon = false` takes the robot off the field; the ball keeps what is not given, at
+/// rest unless `vx`/`vy` are), and one message per replacement that cannot apply.
+pub fn grsim_replacements_from_wire(
+    replacement: &wire::GrSimReplacement,
+    ball: &BallTruth,
+) -> (Vec<Teleport>, Vec<String>) {
+    let mut out = Vec::new();
+    let mut refused = Vec::new();
+    if let Some(b) = &replacement.ball {
+        let position = Point2::new(b.x.unwrap_or(ball.position.x), b.y.unwrap_or(ball.position.y));
+        let velocity = Vector2::new(b.vx.unwrap_or(0.0), b.vy.unwrap_or(0.0));
+        out.push(Teleport::Ball(BallTruth {
+            velocity,
+            roll_velocity: velocity,
+            ..BallTruth::at_rest(position)
+        }));
+    }
+    for r in &replacement.robots {
+        let Some(id) = u8::try_from(r.id).ok().filter(|&id| id <= 15) else {
+            refused.push(format!("replacement: robot id {} is not 0…15", r.id));
+            continue;
+        };
+        let team = if r.yellowteam { Team::Yellow } else { Team::Blue };
+        if r.turnon == Some(false) {
+            out.push(Teleport::RemoveRobot { team, id });
+        } else {
+            out.push(Teleport::Robot {
+                team,
+                id,
+                position: Point2::new(r.x, r.y),
+                orientation: r.dir.to_radians(),
+            });
+        }
+    }
+    (out, refused)
 }
 
 /// What a `SimulatorCommand` asks for: the teleports, a new speed factor, and errors for
@@ -311,10 +462,10 @@ pub fn teleports_from_wire(
     (teleports, speed, errors)
 }
 
-/// The `SSL_WrapperPacket` carrying the simulator's field geometry.
+/// The `SSL_WrapperPacket` carrying the simulator's field geometry: its sizes and its
+/// lines and arcs as SSL-Vision draws them.
 pub fn geometry_packet(config: &SimConfig) -> Result<Vec<u8>> {
-    let geometry =
-        field_geometry_to_wire(&smallsize_protocol::VisionGeometry::from_field(&config.field))?;
+    let geometry = field_geometry_to_wire(&smallsize_sim::geometry_message(&config.field))?;
     Ok(wire::SslWrapperPacket { detection: None, geometry: Some(geometry), source: None }
         .encode_to_vec())
 }
@@ -357,6 +508,8 @@ struct Server {
     last_command: HashMap<(Team, u8), (f64, bool)>,
     /// Distance travelled per robot, m, and its last position.
     travel: HashMap<(Team, u8), (f64, Point2<f64>)>,
+    /// The referee command counter and game event count last sent.
+    referee_sent: Option<(u32, u32)>,
 }
 
 impl Server {
@@ -418,6 +571,64 @@ impl Server {
             })
             .collect();
         Some(wire::RobotControlResponse { errors, feedback }.encode_to_vec())
+    }
+
+    /// Handles one datagram on the legacy grSim port (no reply).
+    fn grsim_packet(&mut self, bytes: &[u8]) {
+        let Ok(packet) = decode::<wire::GrSimPacket>(bytes) else {
+            self.summary.grsim.malformed += 1;
+            return;
+        };
+        self.summary.grsim.packets += 1;
+        if let Some(commands) = &packet.commands {
+            let (team, commands, refused) = grsim_commands_from_wire(commands);
+            match team {
+                Team::Blue => self.summary.grsim.blue_packets += 1,
+                Team::Yellow => self.summary.grsim.yellow_packets += 1,
+            }
+            self.summary.grsim.refused += refused.len() as u64;
+            let now = self.sim.time();
+            for (id, command) in commands {
+                if self.sim.set_command(team, id, &command).is_ok() {
+                    self.summary.grsim.robot_commands += 1;
+                    self.last_command.insert((team, id), (now, false));
+                } else {
+                    self.summary.grsim.refused += 1;
+                }
+            }
+        }
+        if let Some(replacement) = &packet.replacement {
+            let (teleports, refused) =
+                grsim_replacements_from_wire(replacement, self.sim.world().ball());
+            self.summary.grsim.replacements_refused += refused.len() as u64;
+            for t in teleports {
+                if self.sim.teleport(t).is_ok() {
+                    self.summary.grsim.replacements += 1;
+                    if let Teleport::Robot { team, id, position, .. } = t {
+                        self.travel.entry((team, id)).or_insert((0.0, position)).1 = position;
+                    }
+                } else {
+                    self.summary.grsim.replacements_refused += 1;
+                }
+            }
+        }
+    }
+
+    /// Sends the referee message when `force`, when its command changed or when a game
+    /// event was added since the last one sent.
+    fn send_referee(&mut self, force: bool) -> Result<()> {
+        let r = self.sim.referee();
+        let key = (r.command_counter, r.event_count);
+        if !force && self.referee_sent == Some(key) {
+            return Ok(());
+        }
+        self.referee_sent = Some(key);
+        let bytes = referee_to_wire(&self.sim.referee_message())?.encode_to_vec();
+        let to = self.options.referee.clone();
+        if self.send(&bytes, &to) {
+            self.summary.referee_packets += 1;
+        }
+        Ok(())
     }
 
     /// Handles one datagram on the simulator-control port; returns the reply.
@@ -508,21 +719,36 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
     };
     config.vision.latency_frames = options.vision_delay_frames;
     config.vision.position_noise_sigma = options.vision_noise_m;
+    config.referee.blue_keeper = options.blue_keeper;
+    config.referee.yellow_keeper = options.yellow_keeper;
+    config.referee.blue_side_first_half = options.blue_side;
     let sim = Simulator::with_teams(config, options.seed, robots)?;
     let geometry = geometry_packet(sim.config())?;
     let blue = bind_port(options.bind, options.blue_port, options.interface)?;
     let yellow = bind_port(options.bind, options.yellow_port, options.interface)?;
     let control = bind_port(options.bind, options.control_port, options.interface)?;
+    let grsim = options
+        .grsim_port
+        .map(|port| bind_port(options.bind, port, options.interface))
+        .transpose()?;
     let sender = bind_sender(options.interface).context("cannot open the sending socket")?;
+    let grsim_addr = match &grsim {
+        Some(s) => format!(", grSim commands {}", s.local_addr()?),
+        None => String::new(),
+    };
     eprintln!(
         "sim-server: vision → {:?}, referee → {:?}; robot control blue {}, yellow {}, \
-         simulator control {} (speed {}×)",
+         simulator control {}{grsim_addr} (speed {}×; blue defends {} first, keepers blue {} \
+         yellow {})",
         options.vision,
         options.referee,
         blue.local_addr()?,
         yellow.local_addr()?,
         control.local_addr()?,
-        options.speed
+        options.speed,
+        if options.blue_side == GoalSide::PositiveX { "+x" } else { "−x" },
+        options.blue_keeper,
+        options.yellow_keeper,
     );
     let mut pacing = Pacing {
         clock: MonotonicClock::start(),
@@ -537,11 +763,11 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
         summary: ServerSummary::default(),
         last_command: HashMap::new(),
         travel: HashMap::new(),
+        referee_sent: None,
     };
     server.track_travel();
     let mut buf = vec![0u8; MAX_DATAGRAM];
     let (mut next_geometry, mut next_referee, mut next_status) = (0.0, 0.0, options.status_every_s);
-    let mut last_referee_counter = None;
     let end = options.duration_s.unwrap_or(f64::INFINITY);
     loop {
         // Serve the command ports.
@@ -561,6 +787,12 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
                 }
             }
         }
+        if let Some(socket) = &grsim {
+            for _ in 0..MAX_READS_PER_PASS {
+                let Some((bytes, _)) = try_recv(socket, &mut buf)? else { break };
+                server.grsim_packet(bytes);
+            }
+        }
         // Step the simulation up to the paced time.
         let target = pacing.target().min(end);
         let mut steps = 0;
@@ -576,6 +808,8 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
             }
             server.track_travel();
             server.stop_stale();
+            // A new command or game event goes out at once, not at the next period.
+            server.send_referee(false)?;
         }
         let now = server.sim.time();
         if now >= next_geometry {
@@ -585,15 +819,11 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
                 server.summary.geometry_packets += 1;
             }
         }
-        let counter = server.sim.referee().command_counter;
-        if now >= next_referee || last_referee_counter != Some(counter) {
+        if now >= next_referee {
             next_referee = now + REFEREE_PERIOD_S;
-            last_referee_counter = Some(counter);
-            let bytes = referee_to_wire(&server.sim.referee_message())?.encode_to_vec();
-            let to = server.options.referee.clone();
-            if server.send(&bytes, &to) {
-                server.summary.referee_packets += 1;
-            }
+            server.send_referee(true)?;
+        } else {
+            server.send_referee(false)?;
         }
         let wall = pacing.clock.elapsed_s();
         if options.status_every_s > 0.0 && wall >= next_status {
@@ -626,8 +856,12 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
     let mut summary = server.summary.clone();
     summary.simulated_s = server.sim.time();
     summary.wall_s = pacing.clock.elapsed_s();
-    let score = server.sim.referee().score;
-    summary.score = (score.blue, score.yellow);
+    let r = server.sim.referee();
+    summary.score = (r.score.blue, r.score.yellow);
+    summary.fouls = (r.blue_discipline.fouls, r.yellow_discipline.fouls);
+    summary.yellow_cards = (r.blue_discipline.yellow_cards, r.yellow_discipline.yellow_cards);
+    summary.game_events = r.event_count;
+    summary.blue_on_positive_half = r.blue_side == GoalSide::PositiveX;
     for (&(team, _), &(distance, _)) in &server.travel {
         let counts = match team {
             Team::Blue => &mut summary.blue,
@@ -638,6 +872,11 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
     }
     Ok(summary)
 }
+
+/// The league's layouts written out by hand, for the tests.
+#[cfg(test)]
+#[path = "../tests/support/upstream_wire.rs"]
+mod upstream_wire;
 
 #[cfg(test)]
 mod tests {
@@ -855,7 +1094,22 @@ mod tests {
         let g = smallsize_protocol::field_geometry_from_wire(&packet.geometry.unwrap()).unwrap();
         assert!((g.field_length - config.field.length()).abs() < 1e-3);
         assert!((g.field_width - config.field.width()).abs() < 1e-3);
+        assert_eq!((g.lines.len(), g.arcs.len()), (12, 1), "SSL-Vision's markings");
         smallsize_ai::PlayingField::from_wire(&g).unwrap();
+        // A reader that only takes the lines and arcs gets the same field.
+        let lines_only = smallsize_protocol::VisionGeometry {
+            defense_area_depth: None,
+            defense_area_width: None,
+            center_circle_radius: None,
+            ..g.clone()
+        };
+        let derived = lines_only.derive_field().unwrap();
+        assert!(derived.derived.iter().any(|s| s.contains("field lines")), "{derived:?}");
+        assert!((derived.field.defense_depth() - config.field.defense_depth()).abs() < 1e-9);
+        assert!(
+            (derived.field.defense_half_width() - config.field.defense_half_width()).abs() < 1e-9
+        );
+        assert_eq!(derived.field.center_circle_radius(), config.field.center_circle_radius());
     }
 
     /// A server on ephemeral loopback ports, not yet running its loop.
@@ -872,6 +1126,10 @@ mod tests {
             blue_port: 0,
             yellow_port: 0,
             control_port: 0,
+            grsim_port: None,
+            blue_keeper: 0,
+            yellow_keeper: 0,
+            blue_side: GoalSide::NegativeX,
             command_timeout_s: 0.2,
             vision_delay_frames: 8,
             vision_noise_m: 0.0,
@@ -884,7 +1142,241 @@ mod tests {
             summary: ServerSummary::default(),
             last_command: HashMap::new(),
             travel: HashMap::new(),
+            referee_sent: None,
         }
+    }
+
+    use super::upstream_wire;
+
+    fn grsim_robot(id: u32) -> wire::GrSimRobotCommand {
+        wire::GrSimRobotCommand {
+            id,
+            kickspeedx: 0.0,
+            kickspeedz: 0.0,
+            veltangent: 0.0,
+            velnormal: 0.0,
+            velangular: 0.0,
+            spinner: false,
+            wheelsspeed: false,
+            wheel1: None,
+            wheel2: None,
+            wheel3: None,
+            wheel4: None,
+        }
+    }
+
+    #[test]
+    fn grsim_commands_map_to_robot_frame_velocities_kicks_and_the_dribbler() {
+        let mut drive = grsim_robot(2);
+        (drive.veltangent, drive.velnormal, drive.velangular, drive.spinner) =
+            (1.25, -0.5, 2.0, true);
+        let mut flat = grsim_robot(3);
+        flat.kickspeedx = 4.0;
+        let mut chip = grsim_robot(4);
+        (chip.kickspeedx, chip.kickspeedz) = (3.0, 4.0);
+        let mut wheels = grsim_robot(5);
+        wheels.wheelsspeed = true;
+        let commands = wire::GrSimCommands {
+            timestamp: 0.0,
+            isteamyellow: true,
+            robot_commands: vec![drive, flat, chip, wheels, grsim_robot(16)],
+        };
+        let (team, cmds, refused) = grsim_commands_from_wire(&commands);
+        assert_eq!(team, Team::Yellow);
+        assert_eq!(refused.len(), 2, "wheel speeds and id 16: {refused:?}");
+        assert_eq!(cmds.len(), 3);
+        assert_eq!(cmds[0].0, 2);
+        assert_eq!(
+            cmds[0].1.drive,
+            Drive::BodyVelocity { v_robot: Vector2::new(1.25, -0.5), omega: 2.0 }
+        );
+        assert_eq!((cmds[0].1.kick, cmds[0].1.dribbler), (None, Dribbler::On));
+        assert_eq!(cmds[1].1.kick, Some(KickRequest::Flat { speed: 4.0 }));
+        assert_eq!(cmds[2].1.kick, Some(KickRequest::Chip { speed: 5.0 }));
+        let blue = wire::GrSimCommands { isteamyellow: false, ..commands };
+        assert_eq!(grsim_commands_from_wire(&blue).0, Team::Blue);
+    }
+
+    #[test]
+    fn grsim_replacements_place_robots_in_degrees_and_the_ball() {
+        let replacement = wire::GrSimReplacement {
+            ball: Some(wire::GrSimBallReplacement {
+                x: Some(1.0),
+                y: None,
+                vx: Some(2.0),
+                vy: None,
+            }),
+            robots: vec![
+                wire::GrSimRobotReplacement {
+                    x: -1.0,
+                    y: 0.5,
+                    dir: 90.0,
+                    id: 3,
+                    yellowteam: false,
+                    turnon: None,
+                },
+                wire::GrSimRobotReplacement {
+                    x: 0.0,
+                    y: 0.0,
+                    dir: 0.0,
+                    id: 4,
+                    yellowteam: true,
+                    turnon: Some(false),
+                },
+                wire::GrSimRobotReplacement {
+                    x: 0.0,
+                    y: 0.0,
+                    dir: 0.0,
+                    id: 99,
+                    yellowteam: true,
+                    turnon: None,
+                },
+            ],
+        };
+        let ball = BallTruth::at_rest(Point2::new(0.0, -0.75));
+        let (teleports, refused) = grsim_replacements_from_wire(&replacement, &ball);
+        assert_eq!(refused.len(), 1);
+        let Teleport::Ball(b) = teleports[0] else { panic!() };
+        assert_eq!((b.position, b.velocity), (Point2::new(1.0, -0.75), Vector2::new(2.0, 0.0)));
+        let Teleport::Robot { team, id, position, orientation } = teleports[1] else { panic!() };
+        assert_eq!((team, id, position), (Team::Blue, 3, Point2::new(-1.0, 0.5)));
+        assert!((orientation - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(teleports[2], Teleport::RemoveRobot { team: Team::Yellow, id: 4 });
+    }
+
+    #[test]
+    fn a_grsim_packet_in_upstreams_layout_drives_the_robot_it_names() {
+        let mut server = test_server();
+        // Blue 1 faces +x (kickoff formation): forward is +x, leftward is +y.
+        let start = server.sim.world().robot(Team::Blue, 1).unwrap().position;
+        let forward = upstream_wire::GrSimRobot { id: 1, veltangent: 1.0, ..Default::default() };
+        let left = upstream_wire::GrSimRobot { id: 2, velnormal: 1.0, ..Default::default() };
+        let turn = upstream_wire::GrSimRobot { id: 3, velangular: 2.0, ..Default::default() };
+        let bytes = upstream_wire::grsim_packet(0.0, false, &[forward, left, turn]);
+        let start2 = server.sim.world().robot(Team::Blue, 2).unwrap().position;
+        let heading3 = server.sim.world().robot(Team::Blue, 3).unwrap().orientation;
+        for _ in 0..5 {
+            server.grsim_packet(&bytes);
+            for _ in 0..100 {
+                server.sim.step();
+            }
+        }
+        assert_eq!(server.summary.grsim.packets, 5);
+        assert_eq!(server.summary.grsim.blue_packets, 5);
+        assert_eq!(server.summary.grsim.robot_commands, 15);
+        let world = server.sim.world();
+        let moved = world.robot(Team::Blue, 1).unwrap().position - start;
+        assert!(moved.x > 0.3 && moved.y.abs() < 0.05, "forward: {moved}");
+        let moved = world.robot(Team::Blue, 2).unwrap().position - start2;
+        assert!(moved.y > 0.3 && moved.x.abs() < 0.05, "leftward: {moved}");
+        let turned = world.robot(Team::Blue, 3).unwrap().orientation - heading3;
+        assert!(turned > 0.5, "counter-clockwise: {turned}");
+        // Yellow's packets go to yellow robots; junk is counted.
+        let bytes = upstream_wire::grsim_packet(0.0, true, &[forward]);
+        server.grsim_packet(&bytes);
+        assert_eq!(server.summary.grsim.yellow_packets, 1);
+        server.grsim_packet(&[0xFF; 12]);
+        assert_eq!(server.summary.grsim.malformed, 1);
+        assert_eq!(server.summary.grsim.refused, 0);
+    }
+
+    #[test]
+    fn a_grsim_kick_and_replacement_move_the_ball() {
+        let mut server = test_server();
+        // Ball just in front of blue 2 (facing +x), then a flat kick at 3 m/s.
+        let p = server.sim.world().robot(Team::Blue, 2).unwrap().position;
+        let replacement = wire::GrSimReplacement {
+            ball: Some(wire::GrSimBallReplacement {
+                x: Some(p.x + 0.11),
+                y: Some(p.y),
+                vx: None,
+                vy: None,
+            }),
+            robots: Vec::new(),
+        };
+        let mut kick = grsim_robot(2);
+        (kick.kickspeedx, kick.veltangent) = (3.0, 0.3);
+        let packet = wire::GrSimPacket {
+            commands: Some(wire::GrSimCommands {
+                timestamp: 0.0,
+                isteamyellow: false,
+                robot_commands: vec![kick],
+            }),
+            replacement: Some(replacement),
+        };
+        server.grsim_packet(&packet.encode_to_vec());
+        assert_eq!(server.summary.grsim.replacements, 1);
+        for _ in 0..300 {
+            server.sim.step();
+        }
+        let ball = server.sim.world().ball();
+        assert!(ball.velocity.x > 2.0, "kicked along +x: {}", ball.velocity);
+    }
+
+    #[test]
+    fn robot_control_replies_decode_with_upstreams_layout() {
+        let mut server = test_server();
+        let good = upstream_wire::LocalCommand { id: 1, forward: 0.5, ..Default::default() };
+        let bad = upstream_wire::LocalCommand { id: 12, forward: 0.5, ..Default::default() };
+        let reply = server
+            .robot_control(Team::Blue, &upstream_wire::robot_control(&[good, bad]))
+            .expect("upstream's RobotControl decodes");
+        let (errors, feedback) = upstream_wire::decode_robot_control_response(&reply).unwrap();
+        assert_eq!(feedback.iter().map(|f| f.id).collect::<Vec<_>>(), vec![1, 12]);
+        assert_eq!(feedback[0].dribbler_ball_contact, Some(false));
+        assert_eq!(errors.len(), 1, "{errors:?}");
+        assert_eq!(errors[0].code.as_deref(), Some("REFUSED"));
+        assert!(errors[0].message.as_deref().is_some_and(|m| m.contains("robot 12")));
+    }
+
+    #[test]
+    fn a_new_game_event_is_sent_at_once_and_decodes_with_its_type() {
+        let listener = UdpSocket::bind("127.0.0.1:0").unwrap();
+        listener.set_read_timeout(Some(Duration::from_secs(2))).unwrap();
+        let SocketAddr::V4(addr) = listener.local_addr().unwrap() else { unreachable!() };
+        let mut server = test_server();
+        let mut config = SimConfig::division_b();
+        config.referee.grace_period = 0.2;
+        server.sim = Simulator::with_teams(config, 7, 6).unwrap();
+        server.options.referee = vec![addr];
+        server.send_referee(false).unwrap();
+        server.send_referee(false).unwrap();
+        assert_eq!(server.summary.referee_packets, 1, "nothing new: nothing sent");
+        // Blue 4 drives at 2.5 m/s during the stop: a foul after the grace period.
+        let fast = SimCommand::velocity(Vector2::new(0.0, 2.5), 0.0);
+        server.sim.set_command(Team::Blue, 4, &fast).unwrap();
+        while server.sim.referee().event_count == 0 {
+            assert!(server.sim.time() < 5.0, "no foul flagged");
+            server.sim.step();
+        }
+        server.send_referee(false).unwrap();
+        assert_eq!(server.summary.referee_packets, 2, "the new event went out");
+        let mut buf = vec![0u8; MAX_DATAGRAM];
+        let mut last = None;
+        for _ in 0..2 {
+            let (n, _) = listener.recv_from(&mut buf).unwrap();
+            last = Some(smallsize_protocol::decode_referee(&buf[..n]).unwrap());
+        }
+        let r = last.unwrap();
+        assert_eq!(r.game_events.len(), 1);
+        let e = &r.game_events[0];
+        assert_eq!(e.r#type, Some(wire::game_event::Type::BotTooFastInStop as i32));
+        assert_eq!(r.blue.foul_counter, Some(1));
+    }
+
+    #[test]
+    fn server_options_reach_the_referee_and_its_messages() {
+        let mut config = SimConfig::division_b();
+        config.referee.blue_keeper = 3;
+        config.referee.yellow_keeper = 5;
+        config.referee.blue_side_first_half = GoalSide::PositiveX;
+        let sim = Simulator::with_teams(config, 1, 6).unwrap();
+        let r = referee_to_wire(&sim.referee_message()).unwrap();
+        assert_eq!((r.blue.goalkeeper, r.yellow.goalkeeper), (3, 5));
+        assert_eq!(r.blue_team_on_positive_half, Some(true));
+        assert_eq!((r.blue.foul_counter, r.blue.max_allowed_bots), (Some(0), Some(6)));
+        let keeper = sim.world().robot(Team::Blue, 0).unwrap().position;
+        assert!(keeper.x > 3.0, "blue's formation is on +x: {keeper}");
     }
 
     #[test]

@@ -36,6 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut ai: Option<TeamAi> = None;
     let mut referee: Option<RefereeState> = None;
     let (mut frames, mut orders) = (0u64, 0u64);
+    let mut delay = None;
     for message in reader.messages() {
         let message = message?;
         let now = message.timestamp_s();
@@ -65,6 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let Ok(converted) = vision_frame_from_wire(detection) else { continue };
                 let report = ai.tick(now, vec![converted.frame], referee.as_ref());
                 frames += 1;
+                delay = Some((report.vision_delay, report.measured_delay));
                 for o in &report.orders {
                     orders += 1;
                     println!(
@@ -83,5 +85,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     eprintln!("{frames} frames fed to the AI, {orders} orders printed");
+    if let Some((used, measured)) = delay {
+        // The recording's robots follow another team's commands, not these orders: the
+        // command response tells nothing, and the camera clock is not the recorder's.
+        let measured = measured.map_or("no evidence".into(), |m| m.to_string());
+        eprintln!("vision delay compensated at the end: {used}; measured: {measured}");
+    }
     Ok(())
 }

@@ -14,7 +14,7 @@ use smallsize_types::{
 };
 
 use crate::AiError;
-use crate::team::{ActuatorModel, AiConfig};
+use crate::team::{ActuatorModel, AiConfig, VisionDelay};
 
 fn invalid(key: &str, value: impl std::fmt::Debug, expected: impl Into<String>) -> AiError {
     AiError::config(key, value, expected)
@@ -121,9 +121,9 @@ pub struct ActuatorSection {
 pub struct VisionSection {
     /// Vision frame rate, Hz (the AI ticks once per frame).
     pub frame_rate_hz: f64,
-    /// Vision latency the estimator compensates, frames (the match's command line
-    /// `--vision-delay` overrides it).
-    pub delay_frames: usize,
+    /// Vision latency the estimator compensates: `"auto"` (measured online) or a number of
+    /// frames (the command line's `--vision-delay` overrides it).
+    pub delay_frames: VisionDelay,
     /// Whether to compensate the delay (false: control on the raw delayed pose).
     pub compensate_delay: bool,
     /// Measurement σ of x and y, m.
@@ -193,7 +193,7 @@ impl Default for Config {
             },
             vision: VisionSection {
                 frame_rate_hz: 1.0 / ai.frame_period_s,
-                delay_frames: ai.vision_delay_frames,
+                delay_frames: ai.vision_delay,
                 compensate_delay: ai.compensate_delay,
                 position_std_m: ai.pose_noise.measurement_std[0],
                 heading_std_rad: ai.pose_noise.measurement_std[2],
@@ -216,6 +216,41 @@ impl Default for Config {
                 measurement_std: TrackerNoise::VISION.measurement_std,
             },
         }
+    }
+}
+
+/// `vision.delay_frames`: a non-negative integer or the string `"auto"`.
+impl<'de> Deserialize<'de> for VisionDelay {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = VisionDelay;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number of frames (0 or more) or \"auto\"")
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<VisionDelay, E> {
+                usize::try_from(v)
+                    .map(VisionDelay::Fixed)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Unsigned(v), &self))
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<VisionDelay, E> {
+                u64::try_from(v)
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+                    .and_then(|v| self.visit_u64(v))
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<VisionDelay, E> {
+                if v == "auto" {
+                    Ok(VisionDelay::Auto)
+                } else {
+                    Err(E::invalid_value(serde::de::Unexpected::Str(v), &self))
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
     }
 }
 
@@ -322,15 +357,19 @@ impl Config {
 
         let v = &self.vision;
         within("vision.frame_rate_hz", v.frame_rate_hz, 1.0, 1000.0)?;
-        if v.delay_frames > 100 {
-            return Err(invalid("vision.delay_frames", v.delay_frames, "0 to 100 frames"));
+        if let VisionDelay::Fixed(n) = v.delay_frames
+            && n > 100
+        {
+            return Err(invalid("vision.delay_frames", n, "0 to 100 frames or \"auto\""));
         }
         positive("vision.position_std_m", v.position_std_m)?;
         positive("vision.heading_std_rad", v.heading_std_rad)?;
         positive("vision.velocity_std_mps", v.velocity_std_mps)?;
         positive("vision.angular_velocity_std_radps", v.angular_velocity_std_radps)?;
         ai.frame_period_s = 1.0 / v.frame_rate_hz;
-        ai.vision_delay_frames = v.delay_frames;
+        ai.vision_delay = v.delay_frames;
+        // A fixed delay is also what is compensated before any measurement.
+        ai.vision_delay_frames = v.delay_frames.initial_frames(ai.vision_delay_frames);
         ai.compensate_delay = v.compensate_delay;
         ai.pose_noise = PoseNoise {
             velocity_std: [v.velocity_std_mps, v.velocity_std_mps, v.angular_velocity_std_radps],
@@ -338,7 +377,11 @@ impl Config {
         };
         // The libraries' own checks, so nothing is refused later inside the AI.
         let system = DelaySystem::new(ai.vision_delay_frames, ai.frame_period_s).map_err(|e| {
-            invalid("vision.delay_frames", v.delay_frames, format!("a valid delay ({e})"))
+            invalid(
+                "vision.delay_frames",
+                v.delay_frames.to_string(),
+                format!("a valid delay ({e})"),
+            )
         })?;
         DelayCompensator::new(system, &ai.pose_noise, GainSchedule::TimeVarying, Pose::default())
             .map_err(|e| invalid("vision", "noise", format!("a valid noise model ({e})")))?;
@@ -437,6 +480,8 @@ mod tests {
         assert_eq!(ai.geometry, reference.geometry);
         assert_eq!(ai.pose_noise, reference.pose_noise);
         assert_eq!(ai.vision_delay_frames, reference.vision_delay_frames);
+        assert_eq!(ai.vision_delay, VisionDelay::Auto);
+        assert_eq!(ai.vision_delay, reference.vision_delay);
         assert!((ai.frame_period_s - reference.frame_period_s).abs() < 1e-15);
     }
 
@@ -449,6 +494,7 @@ mod tests {
         )
         .unwrap();
         let ai = c.ai(Team::Blue).unwrap();
+        assert_eq!(ai.vision_delay, VisionDelay::Fixed(4));
         assert_eq!(ai.vision_delay_frames, 4);
         assert_eq!(ai.heading_gain, 0.3);
         assert_eq!(ai.planner.algorithm, Algorithm::Rrt);
@@ -551,6 +597,26 @@ mod tests {
             assert!(matches!(err, AiError::Config { .. }), "{text}: {message}");
             assert!(message.contains(key) && message.contains(value), "{text}: {message}");
         }
+    }
+
+    #[test]
+    fn the_delay_is_auto_or_a_number_of_frames() {
+        let auto = Config::parse("[vision]\ndelay_frames = \"auto\"\n", "t").unwrap();
+        assert_eq!(auto.ai(Team::Blue).unwrap().vision_delay, VisionDelay::Auto);
+        let zero = Config::parse("[vision]\ndelay_frames = 0\n", "t").unwrap();
+        assert_eq!(zero.ai(Team::Blue).unwrap().vision_delay, VisionDelay::Fixed(0));
+        for text in ["delay_frames = -1", "delay_frames = \"Auto\"", "delay_frames = 2.5"] {
+            match Config::parse(&format!("[vision]\n{text}\n"), "t") {
+                Err(AiError::Parse { message, .. }) => {
+                    assert!(message.contains("delay_frames"), "{text}: {message}");
+                    assert!(message.contains("auto"), "{text}: {message}");
+                }
+                other => panic!("{text}: {other:?}"),
+            }
+        }
+        assert_eq!("auto".parse::<VisionDelay>(), Ok(VisionDelay::Auto));
+        assert_eq!("12".parse::<VisionDelay>(), Ok(VisionDelay::Fixed(12)));
+        assert!("-3".parse::<VisionDelay>().unwrap_err().contains("auto"));
     }
 
     #[test]

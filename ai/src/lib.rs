@@ -51,6 +51,7 @@
 mod config;
 mod error;
 mod field;
+mod latency;
 mod orders;
 mod team;
 
@@ -60,9 +61,15 @@ pub use config::{
 };
 pub use error::AiError;
 pub use field::PlayingField;
+pub use latency::{
+    AGE_QUANTILE, DelayEstimate, DelaySource, HOLD, MAX_MEASURED_DELAY_FRAMES, MIN_EXPLAINED,
+    MIN_Z, OVERRULE_FRAMES, OVERRULE_Z, PLAUSIBLE_AGE_S, ROUNDING_MARGIN, SPAN_FRAMES,
+    VisionDelayEstimator,
+};
 pub use orders::{
     CHIP_ANGLE_DEG, DRIBBLER_ON_RPM, grsim_packet, radio_frame, robot_control, with_stops,
 };
 pub use team::{
     ActuatorModel, AiConfig, Innovation, MIN_NODES_PER_ROBOT, Order, TeamAi, TickReport,
+    VisionDelay,
 };

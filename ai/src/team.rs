@@ -38,6 +38,7 @@ use smallsize_types::{
 
 use crate::AiError;
 use crate::field::PlayingField;
+use crate::latency::{DelayEstimate, DelaySource, MAX_MEASURED_DELAY_FRAMES, VisionDelayEstimator};
 
 /// Ball samples the predictor fits, frames.
 const BALL_WINDOW: usize = 6;
@@ -73,7 +74,11 @@ pub struct AiConfig {
     pub team: Team,
     /// AI frame period `T`, s (one vision frame).
     pub frame_period_s: f64,
-    /// Vision latency the estimator compensates, frames.
+    /// How the vision latency the estimator compensates is found: measured online
+    /// ([`VisionDelay::Auto`], the default) or fixed.
+    pub vision_delay: VisionDelay,
+    /// The latency compensated with [`VisionDelay::Auto`] until the measurement has
+    /// evidence, frames (8, as the thesis measured).
     pub vision_delay_frames: usize,
     /// Noise model of the pose estimator.
     pub pose_noise: PoseNoise,
@@ -105,11 +110,13 @@ pub struct AiConfig {
 }
 
 impl AiConfig {
-    /// Defaults for `team`: 60 Hz, 8 frames of delay, ERRT.
+    /// Defaults for `team`: 60 Hz, the vision delay measured online (8 frames until it is),
+    /// ERRT.
     pub fn new(team: Team) -> Self {
         Self {
             team,
             frame_period_s: 1.0 / 60.0,
+            vision_delay: VisionDelay::Auto,
             vision_delay_frames: 8,
             pose_noise: PoseNoise::TYPICAL,
             actuator: ActuatorModel::SIMULATOR,
@@ -123,6 +130,51 @@ impl AiConfig {
             stale_after_s: 0.2,
             compensate_delay: true,
         }
+    }
+}
+
+/// How the AI finds its vision latency.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VisionDelay {
+    /// Measured online ([`VisionDelayEstimator`]): from capture times where the camera
+    /// clock is the AI's, else from the lag between the commands sent and the motion vision
+    /// reports; [`AiConfig::vision_delay_frames`] until there is evidence.
+    Auto,
+    /// This many frames, always (the measurement is still reported).
+    Fixed(usize),
+}
+
+impl VisionDelay {
+    /// The delay compensated before any measurement: the fixed value, or `fallback`.
+    pub fn initial_frames(self, fallback: usize) -> usize {
+        match self {
+            VisionDelay::Auto => fallback,
+            VisionDelay::Fixed(n) => n,
+        }
+    }
+}
+
+impl std::fmt::Display for VisionDelay {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VisionDelay::Auto => f.write_str("auto"),
+            VisionDelay::Fixed(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+impl std::str::FromStr for VisionDelay {
+    type Err = String;
+
+    /// `auto` or a number of frames.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s.trim().eq_ignore_ascii_case("auto") {
+            return Ok(VisionDelay::Auto);
+        }
+        s.trim()
+            .parse()
+            .map(VisionDelay::Fixed)
+            .map_err(|_| format!("`{s}`: expected a number of frames or `auto`"))
     }
 }
 
@@ -271,6 +323,11 @@ pub struct TickReport {
     /// The innovation of each robot's last estimator correction (robots corrected at least
     /// once).
     pub innovations: Vec<(u8, Innovation)>,
+    /// The vision delay compensated this frame and where it came from.
+    pub vision_delay: DelayEstimate,
+    /// The latest measurement of the vision delay (also with [`VisionDelay::Fixed`]);
+    /// `None` without enough evidence.
+    pub measured_delay: Option<DelayEstimate>,
 }
 
 /// One estimator correction: the innovation `ν = z − ŝ(t−D)` of a vision pose against
@@ -289,12 +346,17 @@ struct Tracked {
     estimator: DelayCompensator,
     /// Modelled drive (its field velocity is the robot's velocity the strategy sees).
     drive: DriveState,
+    /// The same model run on the commands alone, never re-synchronised with vision: the
+    /// command response the delay measurement compares vision with.
+    open_loop: DriveState,
     /// Last commanded field velocity (what the acceleration limit is relative to).
     command: FieldVelocity,
     /// Last body command sent, robot frame (what the drive model executes).
     body_command: BodyVelocity,
     last_seen: f64,
     latest_measurement: Pose,
+    /// Capture time of `latest_measurement`, s (camera clock).
+    latest_capture: f64,
     planner: Planner,
     cache: WaypointCache,
     /// The last correction's innovation.
@@ -306,7 +368,8 @@ struct Tracked {
     history: VecDeque<(DriveState, BodyVelocity, f64)>,
     /// The displacement `(Δx, Δy, Δθ)` the model gave each of the same frames, m, m, rad.
     displacements: VecDeque<[f64; 3]>,
-    /// The last measurements with the frame they arrived in, oldest first.
+    /// The last measurements with the frame whose start they show (the frame they
+    /// arrived in less their age after the shift to the delayed time), oldest first.
     recent: VecDeque<(u64, Pose)>,
 }
 
@@ -320,6 +383,9 @@ pub struct TeamAi {
     geometry: RobotGeometry,
     controller: PoseController,
     system: DelaySystem,
+    /// The vision delay compensated now, frames (see [`VisionDelay`]).
+    delay: usize,
+    latency: VisionDelayEstimator,
     robots: BTreeMap<u8, Tracked>,
     ball_samples: VecDeque<BallSample>,
     ball_predictor: BallPredictor,
@@ -340,7 +406,9 @@ impl TeamAi {
         let geometry = config.geometry.clone();
         let strategy = Strategy::new(StrategyConfig::new(field.geometry))?;
         let controller = PoseController::thesis(config.frame_period_s, config.heading_gain)?;
-        let system = DelaySystem::new(config.vision_delay_frames, config.frame_period_s)?;
+        let delay = config.vision_delay.initial_frames(config.vision_delay_frames);
+        let system = DelaySystem::new(delay, config.frame_period_s)?;
+        let latency = VisionDelayEstimator::new(delay, config.frame_period_s);
         let ball_predictor = BallPredictor::new(BallModel::SSL, BALL_WINDOW)?;
         Ok(Self {
             config,
@@ -350,6 +418,8 @@ impl TeamAi {
             geometry,
             controller,
             system,
+            delay,
+            latency,
             robots: BTreeMap::new(),
             ball_samples: VecDeque::with_capacity(BALL_WINDOW + 1),
             ball_predictor,
@@ -364,6 +434,49 @@ impl TeamAi {
         &self.config
     }
 
+    /// The vision delay compensated now and where it came from.
+    pub fn vision_delay(&self) -> DelayEstimate {
+        match self.config.vision_delay {
+            VisionDelay::Auto => self.latency.delay(),
+            VisionDelay::Fixed(frames) => DelayEstimate { frames, source: DelaySource::Fixed },
+        }
+    }
+
+    /// Compensates `frames` of vision delay from the next tick on (called at the end of the
+    /// tick at `now`, after [`TeamAi::advance`]): every tracked robot's estimator is
+    /// rebuilt for the new delay from its latest vision pose, with the modelled
+    /// displacements since that pose's capture replayed (its age by the clock offset the
+    /// delay measurement found, else the new delay), so what the old, wrong delay
+    /// compensated does not linger.
+    fn set_delay(&mut self, frames: usize, now: f64) {
+        let t = self.config.frame_period_s;
+        let Ok(system) = DelaySystem::new(frames, t) else { return };
+        let offset = self.latency.clock_offset(frames);
+        for r in self.robots.values_mut() {
+            let age = offset
+                .map(|o| ((now - r.latest_capture - o) / t).round())
+                .filter(|a| a.is_finite() && *a >= 0.0)
+                .map_or(frames, |a| a as usize);
+            // The displacements from the capture to the next tick.
+            let replay: Vec<[f64; 3]> =
+                r.displacements.iter().rev().take(age + 1).rev().copied().collect();
+            let Ok(mut estimator) = DelayCompensator::new(
+                system,
+                &self.config.pose_noise,
+                GainSchedule::TimeVarying,
+                r.latest_measurement,
+            ) else {
+                continue;
+            };
+            for d in &replay {
+                let _ = estimator.predict(FieldVelocity::new(d[0] / t, d[1] / t, d[2] / t), t);
+            }
+            r.estimator = estimator;
+        }
+        self.system = system;
+        self.delay = frames;
+    }
+
     /// Re-tunes the estimator and controller for a vision frame period `frame_period_s`
     /// (s) and noise model `noise`, e.g. when the cameras' frame rate changes. Returns the
     /// new steady-state innovation gain per coordinate (the DARE's closed form,
@@ -375,7 +488,7 @@ impl TeamAi {
     /// is not finite in `(0, 1]` (e.g. an absurd period overflowing the variance): then
     /// nothing changes and the AI plays on with the last valid gain.
     pub fn retune(&mut self, frame_period_s: f64, noise: PoseNoise) -> Result<[f64; 3], AiError> {
-        let system = DelaySystem::new(self.config.vision_delay_frames, frame_period_s)?;
+        let system = DelaySystem::new(self.delay, frame_period_s)?;
         let gain = system.structured_gain(&noise)?;
         if let Some(&gain) = gain.iter().find(|k| !(k.is_finite() && **k > 0.0 && **k <= 1.0)) {
             return Err(AiError::Gain { gain });
@@ -384,6 +497,8 @@ impl TeamAi {
         self.system = system;
         self.controller = controller;
         self.config.frame_period_s = frame_period_s;
+        // The delay measurement starts again on the new frame grid (from the delay in use).
+        self.latency = VisionDelayEstimator::new(self.delay, frame_period_s);
         self.config.pose_noise = noise;
         Ok(gain)
     }
@@ -399,6 +514,15 @@ impl TeamAi {
         let mut report = TickReport::default();
         let mut merged = None;
         for frame in frames {
+            self.latency.frame_arrived(now, frame.camera_id, frame.t_capture);
+            // Each camera's own capture time (a merged frame may hold an older frame of
+            // another camera under the newest capture time).
+            for r in frame.robots.iter().filter(|r| r.team == self.config.team) {
+                if self.on_field(r.position) {
+                    let pose = [r.position.x, r.position.y, r.orientation];
+                    self.latency.robot_seen(r.id, frame.t_capture, pose);
+                }
+            }
             if self.last_capture.is_finite()
                 && (frame.t_capture - self.last_capture).abs() > CLOCK_JUMP_S
             {
@@ -427,6 +551,7 @@ impl TeamAi {
             self.absorb(m, now);
         }
         self.robots.retain(|_, r| now - r.last_seen < FORGET_AFTER_S);
+        self.latency.retain_robots(|id| self.robots.contains_key(&id));
 
         // World view at the moment of control.
         let ours: Vec<RobotView> = self
@@ -519,7 +644,15 @@ impl TeamAi {
                 report.innovations.push((id, i));
             }
         }
-        self.advance();
+        self.advance(now);
+        if self.latency.update()
+            && self.config.vision_delay == VisionDelay::Auto
+            && self.latency.delay().frames != self.delay
+        {
+            self.set_delay(self.latency.delay().frames, now);
+        }
+        report.vision_delay = self.vision_delay();
+        report.measured_delay = self.latency.measured();
         report
     }
 
@@ -540,10 +673,13 @@ impl TeamAi {
     fn absorb(&mut self, m: &MergedFrame, now: f64) {
         // The estimator takes every measurement as `D` frames old. A frame released just
         // after a tick waits for the next one and arrives `D + 1` frames old (the capture
-        // clock and the tick clock need not agree): such a pose is moved forward by the
-        // drive model's displacement over the extra frames.
-        let d = self.config.vision_delay_frames;
-        let age = ((now - m.t_capture) / self.config.frame_period_s).round();
+        // clock and the tick clock need not agree), a frame held back arrives older still:
+        // such a pose is moved forward by the drive model's displacement over the extra
+        // frames. The age is `now − t_capture` less the clocks' offset the delay
+        // measurement found (0 where they agree or while it is unknown).
+        let d = self.delay;
+        let offset = self.latency.clock_offset(d).unwrap_or(0.0);
+        let age = ((now - m.t_capture - offset) / self.config.frame_period_s).round();
         // An age beyond that (or negative) means the two clocks are not one (a real vision
         // server's clock, a clock jump): no shift, the pose is taken as `D` frames old.
         let extra = if age.is_finite() && age > d as f64 && age <= (d + MAX_EXTRA_AGE_FRAMES) as f64
@@ -552,6 +688,10 @@ impl TeamAi {
         } else {
             0
         };
+        // The age of the state the (shifted) pose shows, frames: `D`, or less for a frame
+        // younger than `D`.
+        let shown =
+            if age.is_finite() && age >= 0.0 && age < d as f64 { age as usize } else { d } as u64;
         for obs in m.robots.iter().filter(|r| r.team == self.config.team) {
             if !self.on_field(obs.position) {
                 continue;
@@ -573,10 +713,11 @@ impl TeamAi {
                         r.innovation = Some(innovation);
                         r.last_seen = now;
                         r.latest_measurement = raw;
+                        r.latest_capture = m.t_capture;
                         if r.recent.len() == 3 {
                             r.recent.pop_front();
                         }
-                        r.recent.push_back((r.frame, pose));
+                        r.recent.push_back((r.frame.saturating_sub(shown), pose));
                         resync_drive(r, &self.config);
                     }
                 }
@@ -598,10 +739,12 @@ impl TeamAi {
                         Tracked {
                             estimator,
                             drive: DriveState::default(),
+                            open_loop: DriveState::default(),
                             command: zero,
                             body_command: BodyVelocity { linear: Vector2::zeros(), angular: 0.0 },
                             last_seen: now,
                             latest_measurement: pose,
+                            latest_capture: m.t_capture,
                             planner,
                             cache: WaypointCache::default(),
                             innovation: None,
@@ -640,7 +783,7 @@ impl TeamAi {
             return (Some(ball), None);
         };
         let model = *self.ball_predictor.model();
-        let lag = self.config.vision_delay_frames as f64 * self.config.frame_period_s;
+        let lag = self.delay as f64 * self.config.frame_period_s;
         let now = state.at(&model, state.t + lag);
         let ball = BallView {
             position: Point2::new(now.position[0], now.position[1]),
@@ -758,22 +901,31 @@ impl TeamAi {
     /// next frame, the body command sent through the [`ActuatorModel`] from the pose
     /// estimated now, as the mean velocity `Δ/T` (so the replayed displacement is the
     /// model's).
-    fn advance(&mut self) {
+    fn advance(&mut self, now: f64) {
         let t = self.config.frame_period_s;
         let model = self.config.actuator;
-        let keep = self.config.vision_delay_frames + 2 + MAX_EXTRA_AGE_FRAMES;
-        for r in self.robots.values_mut() {
+        // Enough frames for any delay the AI may switch to.
+        let keep = self.delay.max(self.config.vision_delay_frames).max(MAX_MEASURED_DELAY_FRAMES)
+            + 2
+            + MAX_EXTRA_AGE_FRAMES;
+        for (&id, r) in &mut self.robots {
             let theta = r.estimator.estimate().theta;
-            if r.history.len() == keep {
+            while r.history.len() >= keep {
                 r.history.pop_front();
             }
             r.history.push_back((r.drive, r.body_command, theta));
             r.frame += 1;
             let d = model.run(&mut r.drive, r.body_command, theta, t);
-            if r.displacements.len() == keep {
+            while r.displacements.len() >= keep {
                 r.displacements.pop_front();
             }
             r.displacements.push_back(d);
+            // The same model on the commands alone, in the robot frame (turned back by the
+            // heading it ran with), so the delay measurement turns it with the headings
+            // vision saw rather than with this estimate.
+            let [dx, dy, dth] = model.run(&mut r.open_loop, r.body_command, theta, t);
+            let (sin, cos) = (theta + 0.5 * dth).sin_cos();
+            self.latency.robot_moved(id, now, [cos * dx + sin * dy, -sin * dx + cos * dy]);
             let _ = r.estimator.predict(FieldVelocity::new(d[0] / t, d[1] / t, d[2] / t), t);
         }
     }
@@ -799,19 +951,23 @@ fn innovation(estimator: &DelayCompensator, noise: &PoseNoise, z: Pose) -> Innov
 /// (The displacements already handed to the estimator stay; they leave its window within
 /// the delay.)
 fn resync_drive(r: &mut Tracked, config: &AiConfig) {
-    let d = config.vision_delay_frames;
     let t = config.frame_period_s;
     let (Some(&(f0, z0)), Some(&(f2, z2))) = (r.recent.front(), r.recent.back()) else {
         return;
     };
     let len = r.history.len();
-    let span = f2 - f0;
-    if r.recent.len() < 3 || !(2..=3).contains(&span) || len < d + 2 {
+    // Frames since the one the last measurement shows (history[k] is the start of frame
+    // `r.frame − len + k`).
+    let (Some(span), Some(age)) = (f2.checked_sub(f0), r.frame.checked_sub(f2)) else {
+        return;
+    };
+    let age = usize::try_from(age).unwrap_or(usize::MAX);
+    if r.recent.len() < 3 || !(2..=3).contains(&span) || age >= len {
         return;
     }
     // v ≈ (z_k − z_{k−n}) / nT, about a frame before the measurement's (aligned) time.
     let measured = Vector2::new(z2.x - z0.x, z2.y - z0.y) / (span as f64 * t);
-    let at = len - d - 1;
+    let at = len - age - 1;
     let modelled = r.history[at].0.velocity;
     let jump = measured - modelled;
     if jump.norm() <= RESYNC_SPEED_MPS {

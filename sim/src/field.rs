@@ -6,6 +6,8 @@
 //! point is in the field frame, and a half of the field is named by its [`GoalSide`].
 
 use nalgebra::{Point2, Vector2};
+use smallsize_protocol::wire::SslFieldShapeType;
+use smallsize_protocol::{FieldArc, FieldLine};
 use smallsize_types::{FieldGeometry, GoalSide};
 
 use crate::SimError;
@@ -121,6 +123,54 @@ pub fn free_kick_position(field: &FieldGeometry, p: Point2<f64>, inset: f64) -> 
         }
     }
     q
+}
+
+/// The field's markings as SSL-Vision draws them (`RoboCupField::updateFieldLinesAndArcs`
+/// of RoboCup-SSL/ssl-vision; grSim and ER-Force's simulator send the same set), each with
+/// its name and `SSL_FieldShapeType`, m, field frame, lines `thickness` m wide: the two
+/// touch lines, the two goal lines, the halfway line (across the field at `x = 0`), the
+/// centre line (along the field at `y = 0`), each defense area's front line
+/// (`…PenaltyStretch`, along `y`) and its two side lines (`…Field…PenaltyStretch`, from
+/// the goal line to the front corner: `LeftFieldLeftPenaltyStretch` and
+/// `RightFieldRightPenaltyStretch` at `−y`, the other two at `+y`), and the centre circle
+/// as one full arc. A defense area that is not a
+/// rectangle is drawn as its bounding rectangle.
+pub fn field_markings(field: &FieldGeometry, thickness: f64) -> (Vec<FieldLine>, Vec<FieldArc>) {
+    use SslFieldShapeType as S;
+    let (hl, hw) = (field.length() / 2.0, field.width() / 2.0);
+    let front = hl - field.defense_depth();
+    let pw = field.defense_half_width();
+    let line = |shape: S, (x1, y1): (f64, f64), (x2, y2): (f64, f64)| FieldLine {
+        name: shape.as_str_name().to_string(),
+        p1: Point2::new(x1, y1),
+        p2: Point2::new(x2, y2),
+        thickness,
+        shape: Some(shape),
+    };
+    let lines = vec![
+        line(S::TopTouchLine, (-hl, hw), (hl, hw)),
+        line(S::BottomTouchLine, (-hl, -hw), (hl, -hw)),
+        line(S::LeftGoalLine, (-hl, -hw), (-hl, hw)),
+        line(S::RightGoalLine, (hl, -hw), (hl, hw)),
+        line(S::HalfwayLine, (0.0, -hw), (0.0, hw)),
+        line(S::CenterLine, (-hl, 0.0), (hl, 0.0)),
+        line(S::LeftPenaltyStretch, (-front, -pw), (-front, pw)),
+        line(S::RightPenaltyStretch, (front, -pw), (front, pw)),
+        line(S::LeftFieldLeftPenaltyStretch, (-hl, -pw), (-front, -pw)),
+        line(S::LeftFieldRightPenaltyStretch, (-hl, pw), (-front, pw)),
+        line(S::RightFieldRightPenaltyStretch, (hl, -pw), (front, -pw)),
+        line(S::RightFieldLeftPenaltyStretch, (hl, pw), (front, pw)),
+    ];
+    let arcs = vec![FieldArc {
+        name: S::CenterCircle.as_str_name().to_string(),
+        center: Point2::origin(),
+        radius: field.center_circle_radius(),
+        a1: 0.0,
+        a2: std::f64::consts::TAU,
+        thickness,
+        shape: Some(S::CenterCircle),
+    }];
+    (lines, arcs)
 }
 
 #[cfg(test)]

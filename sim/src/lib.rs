@@ -35,9 +35,11 @@
 //! [`VisionEmulator`] turns the world into [`smallsize_protocol::VisionFrame`]s per
 //! camera with noise, whole-frame latency, drops and ball occlusion. [`AutoReferee`]
 //! runs the match: kickoffs, goals, ball out → ball placement → free kick, stop → resume,
-//! halves and the final whistle, and flags fouls; it speaks `smallsize_types`'s
-//! `RefereeCommand` and `Stage`, and names a half by its `GoalSide`. [`Simulator`] steps
-//! all three. The ground truth is [`BallTruth`] and [`RobotTruth`].
+//! halves (the sides switch at half time) and the final whistle, and flags fouls; it counts
+//! fouls and gives yellow cards by the rulebook's basics and records a [`RefereeEvent`] for
+//! every foul and stoppage ([`game_event_to_wire`] gives the game controller's
+//! `GameEvent`); it speaks `smallsize_types`'s `RefereeCommand` and `Stage`, and names a
+//! half by its `GoalSide`. [`Simulator`] steps all three. The ground truth is [`BallTruth`] and [`RobotTruth`].
 //!
 //! The field is a `smallsize_types::FieldGeometry` (its own methods work in the team
 //! frame); [`field_walls`], [`in_field`], [`in_defense_box`], [`goal_mouth`],
@@ -50,8 +52,9 @@
 //! [`Simulator::step`] once per `dt` of wall time and forwards the returned
 //! [`smallsize_protocol::VisionFrame`]s (through the protocol crate's wire conversion),
 //! the [`MatchState`] from [`Simulator::referee`], and robot feedback from
-//! [`PhysicsWorld::touches`] and [`PhysicsWorld::ball_holder`]. The field for the geometry packet is
-//! [`SimConfig::field`] (`smallsize_protocol::VisionGeometry::from_field` converts it).
+//! [`PhysicsWorld::touches`] and [`PhysicsWorld::ball_holder`]. The geometry packet is
+//! [`geometry_message`] of [`SimConfig::field`]: its sizes and SSL-Vision's field lines and
+//! arcs ([`field_markings`]).
 //!
 //! ```
 //! use nalgebra::Vector2;
@@ -74,6 +77,7 @@
 
 mod error;
 mod evaluation;
+mod events;
 mod field;
 mod physics;
 mod referee;
@@ -86,14 +90,20 @@ pub use evaluation::{
     CONTACT_GAP_M, ErrorStats, EstimatorFigures, KickStats, KickTracker, possession,
     robots_in_contact,
 };
+pub use events::{game_event_to_wire, wire_event_count};
 pub use field::{
-    Segment, ball_out, field_walls, free_kick_position, goal_entered, goal_mouth, in_defense_box,
-    in_field,
+    Segment, ball_out, field_markings, field_walls, free_kick_position, goal_entered, goal_mouth,
+    in_defense_box, in_field,
 };
 pub use physics::{
     BallParams, BallTruth, KickEvent, PhysicsParams, PhysicsWorld, RobotRestitution,
 };
-pub use referee::{AutoReferee, Foul, FoulKind, MatchState, RefereeConfig, Score};
+pub use referee::{
+    AutoReferee, FieldLineCrossed, Foul, FoulKind, MatchState, RefereeConfig, RefereeEvent,
+    RefereeEventKind, Score, TeamDiscipline,
+};
 pub use robot::{Dribbler, Drive, KickRequest, RobotParams, RobotTruth, SimCommand, WheelGeometry};
-pub use simulator::{SimConfig, Simulator, Teleport, formation};
+pub use simulator::{
+    MAX_WIRE_GAME_EVENTS, SimConfig, Simulator, Teleport, formation, geometry_message,
+};
 pub use vision::{Camera, Occlusion, VisionConfig, VisionEmulator};

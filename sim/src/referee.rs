@@ -1,6 +1,27 @@
 //! An automatic referee: the game controller's state machine plus the checks an
 //! auto-referee makes (goals, ball out, stop distance and speed, defense areas, robot
 //! count, kickoff positions).
+//!
+//! # Game events, fouls and cards
+//! Every foul and every stoppage the referee decides on is recorded as a
+//! [`RefereeEvent`] (goal, ball over a touch or goal line, each [`FoulKind`], ball
+//! placement succeeded or failed, a yellow card for repeated fouls); what the game
+//! controller would list in `Referee.game_events` is [`MatchState::events`]: the events
+//! since the game last continued, cleared when it continues (normal start, force start,
+//! free kick). `crate::game_event_to_wire` gives each its wire `GameEvent`.
+//!
+//! The discipline follows the rulebook's basics, simplified: every foul with a guilty
+//! team counts for that team ([`TeamDiscipline::fouls`]); every
+//! [`RefereeConfig::fouls_per_yellow_card`]-th foul (3) gives the team a yellow card (a
+//! `MULTIPLE_FOULS` event that lists the fouls), which runs for
+//! [`RefereeConfig::yellow_card_duration`] (120 s) of play, i.e. only while the ball is in
+//! play. A running card lowers the robots the team may have on the field by one
+//! ([`MatchState::max_robots`]); having more is flagged as [`FoulKind::TooManyRobots`]
+//! once each time the count goes over. This referee gives no red cards and no penalty
+//! kicks, and does not take robots off the field itself.
+//!
+//! The keepers start as [`RefereeConfig::blue_keeper`] / [`RefereeConfig::yellow_keeper`];
+//! [`AutoReferee::set_keeper`] changes one during the match.
 
 use nalgebra::Point2;
 use smallsize_types::{
@@ -15,7 +36,8 @@ use crate::physics::PhysicsWorld;
 /// What a foul was.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FoulKind {
-    /// A team has more robots on the field than the division allows.
+    /// A team has more robots on the field than it may (the division's count, less one
+    /// for each running yellow card).
     TooManyRobots {
         /// The team.
         team: Team,
@@ -24,7 +46,8 @@ pub enum FoulKind {
         /// The limit.
         max: usize,
     },
-    /// A robot came nearer than the stop distance to the ball (edge to ball centre, m).
+    /// A robot came nearer than the stop distance to the ball (edge to ball centre, m)
+    /// during a stop, a ball placement or the opponent's restart.
     StopDistance {
         /// The team.
         team: Team,
@@ -32,6 +55,8 @@ pub enum FoulKind {
         id: u8,
         /// Its distance, m.
         distance: f64,
+        /// The command in force when it was flagged.
+        command: RefereeCommand,
     },
     /// A robot moved faster than allowed during stop.
     StopSpeed {
@@ -56,18 +81,40 @@ pub enum FoulKind {
         /// The robot.
         id: u8,
     },
-    /// A robot stood where the kickoff rules forbid while preparing a kickoff.
+    /// A robot stood where the kickoff rules forbid while preparing a kickoff: a robot of
+    /// the defending team inside the centre circle, or any robot in the opponent's half.
     KickoffPosition {
         /// The team.
         team: Team,
         /// The robot.
         id: u8,
+        /// Whether it stood inside the centre circle (else: in the opponent's half).
+        in_center_circle: bool,
+        /// Its distance to the ball, edge to ball centre, m.
+        distance: f64,
     },
     /// The ball moved faster than the rules allow (m/s).
     BallTooFast {
         /// The ball's speed, m/s.
         speed: f64,
+        /// The robot that touched the ball last, if any.
+        by: Option<(Team, u8)>,
     },
+}
+
+impl FoulKind {
+    /// The guilty team, if the foul has one.
+    pub fn team(&self) -> Option<Team> {
+        match *self {
+            FoulKind::TooManyRobots { team, .. }
+            | FoulKind::StopDistance { team, .. }
+            | FoulKind::StopSpeed { team, .. }
+            | FoulKind::AttackerInDefenseArea { team, .. }
+            | FoulKind::DefenderInDefenseArea { team, .. }
+            | FoulKind::KickoffPosition { team, .. } => Some(team),
+            FoulKind::BallTooFast { by, .. } => by.map(|(team, _)| team),
+        }
+    }
 }
 
 /// A foul and when it was flagged.
@@ -77,6 +124,93 @@ pub struct Foul {
     pub time: f64,
     /// What happened.
     pub kind: FoulKind,
+    /// Where: the guilty robot's position, or the ball's for a foul of no single robot
+    /// (m, field frame).
+    pub location: Point2<f64>,
+}
+
+/// A line the ball left the field over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldLineCrossed {
+    /// One of the two touch lines (`|y|` beyond half the width).
+    TouchLine,
+    /// One of the two goal lines outside the goal (`|x|` beyond half the length).
+    GoalLine,
+}
+
+/// What the referee saw, as the game controller reports it in a game event.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RefereeEventKind {
+    /// A foul.
+    Foul(FoulKind),
+    /// A goal.
+    Goal {
+        /// The team credited with the goal.
+        scoring: Team,
+        /// The robot that touched the ball last, if any (for an own goal, of the other team).
+        kicker: Option<(Team, u8)>,
+    },
+    /// The ball left the field.
+    BallLeftField {
+        /// The line it crossed.
+        line: FieldLineCrossed,
+        /// The robot that touched it last, if any.
+        last_touch: Option<(Team, u8)>,
+    },
+    /// A team placed the ball in time.
+    PlacementSucceeded {
+        /// The placing team.
+        team: Team,
+        /// Time taken, s.
+        time_taken: f64,
+        /// Distance of the ball to the target, m.
+        precision: f64,
+        /// Distance from where the ball was to the target, m.
+        distance: f64,
+    },
+    /// A team did not place the ball in time (the referee placed it).
+    PlacementFailed {
+        /// The placing team.
+        team: Team,
+        /// Distance of the ball to the target when time ran out, m.
+        remaining_distance: f64,
+    },
+    /// A team collected [`RefereeConfig::fouls_per_yellow_card`] fouls and gets a yellow
+    /// card.
+    MultipleFouls {
+        /// The team.
+        team: Team,
+        /// The fouls that caused it, oldest first.
+        fouls: Vec<RefereeEvent>,
+    },
+}
+
+/// One game event of the automatic referee.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefereeEvent {
+    /// Number of the event in the match, from 1.
+    pub id: u32,
+    /// Simulated time, s.
+    pub time: f64,
+    /// What happened.
+    pub kind: RefereeEventKind,
+    /// Where (the robot's or the ball's position, m, field frame), if it has a place.
+    pub location: Option<Point2<f64>>,
+}
+
+/// A team's fouls and cards.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TeamDiscipline {
+    /// Fouls so far.
+    pub fouls: u32,
+    /// Yellow cards so far (running or expired).
+    pub yellow_cards: u32,
+    /// Time left of each running yellow card, s of play.
+    pub yellow_card_times: Vec<f64>,
+    /// Red cards so far (this referee gives none).
+    pub red_cards: u32,
+    /// Ball placements the team failed.
+    pub placement_failures: u32,
 }
 
 /// Goals of both teams.
@@ -115,6 +249,21 @@ pub struct MatchState {
     pub ball_in_play: bool,
     /// Every foul flagged so far, oldest first.
     pub fouls: Vec<Foul>,
+    /// The game events since the game last continued, oldest first (what
+    /// `Referee.game_events` carries); cleared when the game continues.
+    pub events: Vec<RefereeEvent>,
+    /// The blue team's fouls and cards.
+    pub blue_discipline: TeamDiscipline,
+    /// The yellow team's fouls and cards.
+    pub yellow_discipline: TeamDiscipline,
+    /// The blue keeper's id.
+    pub blue_keeper: u8,
+    /// The yellow keeper's id.
+    pub yellow_keeper: u8,
+    /// Robots a team may have on the field without cards (the division's count).
+    pub division_max_robots: usize,
+    /// Game events recorded so far (the newest one's id).
+    pub event_count: u32,
 }
 
 impl MatchState {
@@ -123,6 +272,37 @@ impl MatchState {
         match team {
             Team::Blue => self.blue_side,
             Team::Yellow => self.blue_side.opposite(),
+        }
+    }
+
+    /// The fouls and cards of `team`.
+    pub fn discipline(&self, team: Team) -> &TeamDiscipline {
+        match team {
+            Team::Blue => &self.blue_discipline,
+            Team::Yellow => &self.yellow_discipline,
+        }
+    }
+
+    /// The keeper id of `team`.
+    pub fn keeper(&self, team: Team) -> u8 {
+        match team {
+            Team::Blue => self.blue_keeper,
+            Team::Yellow => self.yellow_keeper,
+        }
+    }
+
+    /// Robots `team` may have on the field now: the division's count, less one for each
+    /// running yellow card and each red card.
+    pub fn max_robots(&self, team: Team) -> usize {
+        let d = self.discipline(team);
+        let off = d.yellow_card_times.len() + d.red_cards as usize;
+        self.division_max_robots.saturating_sub(off)
+    }
+
+    fn discipline_mut(&mut self, team: Team) -> &mut TeamDiscipline {
+        match team {
+            Team::Blue => &mut self.blue_discipline,
+            Team::Yellow => &mut self.yellow_discipline,
         }
     }
 }
@@ -163,6 +343,10 @@ pub struct RefereeConfig {
     /// The division whose robot count applies ([`Division::max_robots`] a team); the
     /// default is division B.
     pub division: Division,
+    /// Every this many fouls a team gets a yellow card (rulebook: 3; 0: no cards).
+    pub fouls_per_yellow_card: u32,
+    /// How long a yellow card runs, s of play (rulebook: 120).
+    pub yellow_card_duration: f64,
 }
 
 impl Default for RefereeConfig {
@@ -183,6 +367,8 @@ impl Default for RefereeConfig {
             first_kickoff: Team::Blue,
             blue_side_first_half: GoalSide::NegativeX,
             division: Division::B,
+            fouls_per_yellow_card: 3,
+            yellow_card_duration: 120.0,
         }
     }
 }
@@ -194,6 +380,7 @@ impl RefereeConfig {
             ("half_duration", self.half_duration),
             ("placement_tolerance", self.placement_tolerance),
             ("stop_max_speed", self.stop_max_speed),
+            ("yellow_card_duration", self.yellow_card_duration),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(SimError::OutOfRange { name, value, expected: "finite and > 0" });
@@ -262,6 +449,20 @@ pub struct AutoReferee {
     flagged: Vec<(Team, u8, u8)>,
     too_many: [bool; 2],
     ball_too_fast: bool,
+    /// Each team's fouls since its last card (blue, yellow).
+    uncarded: [Vec<RefereeEvent>; 2],
+    /// Where the ball was when the present ball placement began.
+    placement_start: Option<Point2<f64>>,
+    /// The game continued: clear the game events at the next step.
+    clear_events: bool,
+}
+
+/// Index of a team in per-team arrays.
+fn slot(team: Team) -> usize {
+    match team {
+        Team::Blue => 0,
+        Team::Yellow => 1,
+    }
 }
 
 impl AutoReferee {
@@ -290,13 +491,39 @@ impl AutoReferee {
                 blue_side: config.blue_side_first_half,
                 ball_in_play: false,
                 fouls: Vec::new(),
+                events: Vec::new(),
+                blue_discipline: TeamDiscipline::default(),
+                yellow_discipline: TeamDiscipline::default(),
+                blue_keeper: config.blue_keeper,
+                yellow_keeper: config.yellow_keeper,
+                division_max_robots: config.division.max_robots(),
+                event_count: 0,
             },
             restart: Some(restart),
             last_touch: None,
             flagged: Vec::new(),
             too_many: [false; 2],
             ball_too_fast: false,
+            uncarded: [Vec::new(), Vec::new()],
+            placement_start: None,
+            clear_events: false,
         })
+    }
+
+    /// Makes robot `id` the keeper of `team` from now on (a team's request through the
+    /// game controller).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidRobotId`] for an id above 15.
+    pub fn set_keeper(&mut self, team: Team, id: u8) -> Result<(), SimError> {
+        if id > 15 {
+            return Err(SimError::InvalidRobotId { id });
+        }
+        match team {
+            Team::Blue => self.state.blue_keeper = id,
+            Team::Yellow => self.state.yellow_keeper = id,
+        }
+        Ok(())
     }
 
     /// What the referee tells the teams now.
@@ -314,6 +541,30 @@ impl AutoReferee {
         self.state.command_counter += 1;
         self.state.command_time = t;
         self.flagged.clear();
+        // The game continues: the game controller clears its list of game events, here
+        // at the next step, so that the state after this one still shows what was flagged
+        // in it.
+        if matches!(
+            command,
+            RefereeCommand::NormalStart
+                | RefereeCommand::ForceStart
+                | RefereeCommand::DirectFree(_)
+        ) {
+            self.clear_events = true;
+        }
+    }
+
+    /// Records a game event and returns it.
+    fn event(
+        &mut self,
+        t: f64,
+        kind: RefereeEventKind,
+        location: Option<Point2<f64>>,
+    ) -> RefereeEvent {
+        self.state.event_count += 1;
+        let event = RefereeEvent { id: self.state.event_count, time: t, kind, location };
+        self.state.events.push(event.clone());
+        event
     }
 
     fn stop_for(&mut self, restart: Restart, t: f64) {
@@ -324,14 +575,51 @@ impl AutoReferee {
         self.issue(RefereeCommand::Stop, t);
     }
 
-    fn flag(&mut self, t: f64, kind: FoulKind) {
-        self.state.fouls.push(Foul { time: t, kind });
+    /// Flags a foul: records it and its game event, counts it for the guilty team and
+    /// gives that team a yellow card at every `fouls_per_yellow_card`-th foul.
+    fn flag(&mut self, t: f64, kind: FoulKind, location: Point2<f64>) {
+        self.state.fouls.push(Foul { time: t, kind, location });
+        let event = self.event(t, RefereeEventKind::Foul(kind), Some(location));
+        let Some(team) = kind.team() else { return };
+        let d = self.state.discipline_mut(team);
+        d.fouls += 1;
+        let fouls = d.fouls;
+        self.uncarded[slot(team)].push(event);
+        let per_card = self.config.fouls_per_yellow_card;
+        if per_card > 0 && fouls.is_multiple_of(per_card) {
+            let d = self.state.discipline_mut(team);
+            d.yellow_cards += 1;
+            d.yellow_card_times.push(self.config.yellow_card_duration);
+            let fouls = std::mem::take(&mut self.uncarded[slot(team)]);
+            self.event(t, RefereeEventKind::MultipleFouls { team, fouls }, None);
+        }
     }
 
-    fn flag_once(&mut self, t: f64, team: Team, id: u8, rule: u8, kind: FoulKind) {
+    fn flag_once(
+        &mut self,
+        t: f64,
+        team: Team,
+        id: u8,
+        rule: u8,
+        kind: FoulKind,
+        location: Point2<f64>,
+    ) {
         if !self.flagged.contains(&(team, id, rule)) {
             self.flagged.push((team, id, rule));
-            self.flag(t, kind);
+            self.flag(t, kind, location);
+        }
+    }
+
+    /// Runs the yellow cards' clocks while the ball is in play; expired cards end.
+    fn run_card_clocks(&mut self, dt: f64) {
+        if !self.state.ball_in_play || self.state.command == RefereeCommand::Halt {
+            return;
+        }
+        for d in [&mut self.state.blue_discipline, &mut self.state.yellow_discipline] {
+            for left in &mut d.yellow_card_times {
+                *left -= dt;
+            }
+            d.yellow_card_times.retain(|&left| left > 0.0);
         }
     }
 
@@ -342,6 +630,9 @@ impl AutoReferee {
         let t = world.time();
         if self.state.stage == Stage::PostGame {
             return None;
+        }
+        if std::mem::take(&mut self.clear_events) {
+            self.state.events.clear();
         }
         if let Some(&touch) = world.touches().first() {
             self.last_touch = Some(touch);
@@ -356,6 +647,7 @@ impl AutoReferee {
         if self.state.stage == Stage::NormalHalfTime {
             return None;
         }
+        self.run_card_clocks(dt);
         self.check_robot_count(world, t);
         self.check_ball_speed(world, t);
         self.check_stop_rules(world, t);
@@ -405,10 +697,11 @@ impl AutoReferee {
     fn check_robot_count(&mut self, world: &PhysicsWorld, t: f64) {
         for (k, team) in [Team::Blue, Team::Yellow].into_iter().enumerate() {
             let count = world.robots().filter(|r| r.team == team).count();
-            let max = self.config.division.max_robots();
+            let max = self.state.max_robots(team);
             let over = count > max;
             if over && !self.too_many[k] {
-                self.flag(t, FoulKind::TooManyRobots { team, count, max });
+                let ball = world.ball().position;
+                self.flag(t, FoulKind::TooManyRobots { team, count, max }, ball);
             }
             self.too_many[k] = over;
         }
@@ -419,7 +712,8 @@ impl AutoReferee {
         let speed = (b.velocity.norm_squared() + b.vertical_velocity.powi(2)).sqrt();
         let fast = speed > MAX_BALL_SPEED_MPS + 0.05;
         if fast && !self.ball_too_fast {
-            self.flag(t, FoulKind::BallTooFast { speed });
+            let by = self.last_touch;
+            self.flag(t, FoulKind::BallTooFast { speed, by }, b.position);
         }
         self.ball_too_fast = fast;
     }
@@ -444,19 +738,18 @@ impl AutoReferee {
             RefereeCommand::PrepareKickoff(_) | RefereeCommand::NormalStart
         );
         let robots: Vec<_> = world.robots().copied().collect();
+        let command = self.state.command;
         for r in robots {
-            if Some(r.team) != exempt {
-                let distance = (r.position - ball).norm() - rp.radius;
-                if distance < self.config.stop_distance {
-                    let kind = FoulKind::StopDistance { team: r.team, id: r.id, distance };
-                    self.flag_once(t, r.team, r.id, 0, kind);
-                }
+            let distance = (r.position - ball).norm() - rp.radius;
+            if Some(r.team) != exempt && distance < self.config.stop_distance {
+                let kind = FoulKind::StopDistance { team: r.team, id: r.id, distance, command };
+                self.flag_once(t, r.team, r.id, 0, kind, r.position);
             }
-            if self.state.command == RefereeCommand::Stop {
+            if command == RefereeCommand::Stop {
                 let speed = r.velocity.norm();
                 if speed > self.config.stop_max_speed {
                     let kind = FoulKind::StopSpeed { team: r.team, id: r.id, speed };
-                    self.flag_once(t, r.team, r.id, 1, kind);
+                    self.flag_once(t, r.team, r.id, 1, kind, r.position);
                 }
             }
             if kickoff {
@@ -465,8 +758,13 @@ impl AutoReferee {
                 let legal =
                     if Some(r.team) == exempt { own || in_circle } else { own && !in_circle };
                 if !legal {
-                    let kind = FoulKind::KickoffPosition { team: r.team, id: r.id };
-                    self.flag_once(t, r.team, r.id, 2, kind);
+                    let kind = FoulKind::KickoffPosition {
+                        team: r.team,
+                        id: r.id,
+                        in_center_circle: in_circle && Some(r.team) != exempt,
+                        distance,
+                    };
+                    self.flag_once(t, r.team, r.id, 2, kind, r.position);
                 }
             }
         }
@@ -491,15 +789,30 @@ impl AutoReferee {
                     self.issue(restart.command(), t);
                 } else {
                     self.state.next_command = Some(RefereeCommand::Stop);
+                    self.placement_start = Some(ball.position);
                     self.issue(RefereeCommand::BallPlacement(restart.team), t);
                 }
                 None
             }
-            RefereeCommand::BallPlacement(_) => {
+            RefereeCommand::BallPlacement(team) => {
+                let remaining = (ball.position - restart.position).norm();
                 if placed && since >= 0.5 {
+                    let start = self.placement_start.take().unwrap_or(ball.position);
+                    let kind = RefereeEventKind::PlacementSucceeded {
+                        team,
+                        time_taken: since,
+                        precision: remaining,
+                        distance: (start - restart.position).norm(),
+                    };
+                    self.event(t, kind, Some(restart.position));
                     self.stop_for(restart, t);
                     None
                 } else if since >= self.config.placement_timeout {
+                    self.placement_start = None;
+                    let kind =
+                        RefereeEventKind::PlacementFailed { team, remaining_distance: remaining };
+                    self.event(t, kind, Some(ball.position));
+                    self.state.discipline_mut(team).placement_failures += 1;
                     self.stop_for(restart, t);
                     Some(restart.position)
                 } else {
@@ -539,6 +852,9 @@ impl AutoReferee {
                 Team::Blue => self.state.score.yellow += 1,
                 Team::Yellow => self.state.score.blue += 1,
             }
+            let kind =
+                RefereeEventKind::Goal { scoring: conceding.opponent(), kicker: self.last_touch };
+            self.event(t, kind, Some(b.position));
             let restart =
                 Restart { kind: RestartKind::Kickoff, team: conceding, position: Point2::origin() };
             self.stop_for(restart, t);
@@ -547,6 +863,13 @@ impl AutoReferee {
         if ball_out(&self.field, b.position, r) {
             let team =
                 self.last_touch.map_or(self.config.first_kickoff.opponent(), |(t, _)| t.opponent());
+            let line = if b.position.x.abs() > self.field.length() / 2.0 + r {
+                FieldLineCrossed::GoalLine
+            } else {
+                FieldLineCrossed::TouchLine
+            };
+            let kind = RefereeEventKind::BallLeftField { line, last_touch: self.last_touch };
+            self.event(t, kind, Some(b.position));
             let position = free_kick_position(&self.field, b.position, FREE_KICK_INSET_M);
             self.stop_for(Restart { kind: RestartKind::FreeKick, team, position }, t);
             return;
@@ -563,7 +886,7 @@ impl AutoReferee {
             } else {
                 continue;
             };
-            self.flag(t, kind);
+            self.flag(t, kind, robot.position);
             let position = free_kick_position(&self.field, b.position, FREE_KICK_INSET_M);
             self.stop_for(
                 Restart { kind: RestartKind::FreeKick, team: team.opponent(), position },
@@ -574,9 +897,6 @@ impl AutoReferee {
     }
 
     fn keeper(&self, team: Team) -> u8 {
-        match team {
-            Team::Blue => self.config.blue_keeper,
-            Team::Yellow => self.config.yellow_keeper,
-        }
+        self.state.keeper(team)
     }
 }

@@ -5,6 +5,8 @@ use smallsize_protocol::{RefereeState, TeamInfo, VisionFrame, VisionGeometry};
 use smallsize_types::{Division, FieldGeometry, GoalSide, Team};
 
 use crate::SimError;
+use crate::events::{game_event_to_wire, wire_event_count};
+use crate::field::field_markings;
 use crate::physics::{BallTruth, PhysicsParams, PhysicsWorld};
 use crate::referee::{AutoReferee, MatchState, RefereeConfig};
 use crate::robot::{SimCommand, WheelGeometry};
@@ -53,6 +55,21 @@ impl SimConfig {
             dt: 0.001,
         }
     }
+}
+
+/// Most wire `GameEvent`s (a card's listed fouls included) one referee message carries;
+/// the protocol crate refuses a message with more than 32.
+pub const MAX_WIRE_GAME_EVENTS: usize = 24;
+
+/// What a simulator sends in its geometry packet for `field`: the sizes
+/// ([`VisionGeometry::from_field`]) and the markings as SSL-Vision draws them
+/// ([`field_markings`], lines as thick as the packet's `line_thickness`).
+pub fn geometry_message(field: &FieldGeometry) -> VisionGeometry {
+    let mut g = VisionGeometry::from_field(field);
+    let (lines, arcs) = field_markings(field, g.line_thickness.unwrap_or(0.01));
+    g.lines = lines;
+    g.arcs = arcs;
+    g
 }
 
 /// A teleport, as the simulator-control protocol asks for.
@@ -184,10 +201,43 @@ impl Simulator {
     }
 
     /// The referee's state as the game controller would send it (SI view of the
-    /// `Referee` message; `smallsize-protocol` encodes it).
+    /// `Referee` message; `smallsize-protocol` encodes it): score, keepers, foul counters,
+    /// cards (the running cards' times left), placement failures, the robots each team may
+    /// have on the field, the side blue defends, and the game events since the game last
+    /// continued ([`MatchState::events`], newest kept when there are more than
+    /// [`MAX_WIRE_GAME_EVENTS`] wire events with the fouls a card lists).
     pub fn referee_message(&self) -> RefereeState {
         let r = self.referee();
-        let keepers = self.config().referee;
+        let team_info = |team: Team, name: &str, score: u32| {
+            let d = r.discipline(team);
+            TeamInfo {
+                name: name.into(),
+                score,
+                red_cards: d.red_cards,
+                yellow_card_times: d.yellow_card_times.clone(),
+                yellow_cards: d.yellow_cards,
+                goalkeeper: u32::from(r.keeper(team)),
+                foul_counter: Some(d.fouls),
+                ball_placement_failures: Some(d.placement_failures),
+                can_place_ball: Some(true),
+                max_allowed_bots: u32::try_from(r.max_robots(team)).ok(),
+                ..TeamInfo::default()
+            }
+        };
+        let mut budget = MAX_WIRE_GAME_EVENTS;
+        let mut game_events: Vec<_> = r
+            .events
+            .iter()
+            .rev()
+            .take_while(|e| {
+                let n = wire_event_count(e);
+                let fits = n <= budget;
+                budget = budget.saturating_sub(n);
+                fits
+            })
+            .map(game_event_to_wire)
+            .collect();
+        game_events.reverse();
         RefereeState {
             source_identifier: Some("smallsize-sim".into()),
             packet_timestamp: self.time(),
@@ -196,31 +246,29 @@ impl Simulator {
             command: r.command,
             command_counter: r.command_counter,
             command_timestamp: r.command_time,
-            yellow: TeamInfo {
-                name: "smallsize yellow".into(),
-                score: r.score.yellow,
-                goalkeeper: u32::from(keepers.yellow_keeper),
-                ..TeamInfo::default()
-            },
-            blue: TeamInfo {
-                name: "smallsize blue".into(),
-                score: r.score.blue,
-                goalkeeper: u32::from(keepers.blue_keeper),
-                ..TeamInfo::default()
-            },
+            yellow: team_info(Team::Yellow, "smallsize yellow", r.score.yellow),
+            blue: team_info(Team::Blue, "smallsize blue", r.score.blue),
             designated_position: r.designated_position,
             blue_team_on_positive_half: Some(r.blue_side == GoalSide::PositiveX),
             next_command: r.next_command,
-            game_events: Vec::new(),
+            game_events,
             current_action_time_remaining: None,
             status_message: None,
         }
     }
 
     /// The field as the vision geometry packet describes it (SI; `smallsize-protocol`
-    /// encodes it for the wire).
+    /// encodes it for the wire): [`geometry_message`] of the configured field.
     pub fn geometry_message(&self) -> VisionGeometry {
-        VisionGeometry::from_field(&self.config().field)
+        geometry_message(&self.config().field)
+    }
+
+    /// Makes robot `id` the keeper of `team` from now on ([`AutoReferee::set_keeper`]).
+    ///
+    /// # Errors
+    /// [`SimError::InvalidRobotId`] for an id above 15.
+    pub fn set_keeper(&mut self, team: Team, id: u8) -> Result<(), SimError> {
+        self.referee.set_keeper(team, id)
     }
 
     /// What the referee says now: its state of the match.

@@ -148,7 +148,7 @@ fn stop_rules_and_robot_count_are_flagged() {
     run_until(&mut sim, 0.5, |_| false);
     let fouls: Vec<_> = sim.referee().fouls.iter().map(|f| f.kind).collect();
     assert!(fouls.iter().any(|k| matches!(k,
-        FoulKind::StopDistance { team: Team::Yellow, id: 2, distance } if (distance - 0.21).abs() < 0.01)));
+        FoulKind::StopDistance { team: Team::Yellow, id: 2, distance, .. } if (distance - 0.21).abs() < 0.01)));
     assert!(fouls.iter().any(|k| matches!(k,
         FoulKind::StopSpeed { team: Team::Blue, id: 4, speed } if *speed > 1.5)));
     run_until(&mut sim, 0.5, |_| false);

@@ -1,0 +1,430 @@
+//! The automatic referee as a game controller other teams can read: a game event for each
+//! foul and stoppage (upstream `GameEvent.Type` and event message), foul counters and
+//! yellow cards by the rulebook's basics (a card every 3 fouls, 120 s of play each), the
+//! keepers, chosen sides and the switch at half time, all through the wire `Referee`
+//! message decoded by the protocol crate.
+
+use nalgebra::{Point2, Vector2};
+use prost::Message;
+use smallsize_protocol::wire::{self, game_event::Event, game_event::Type};
+use smallsize_protocol::{decode_referee, referee_to_wire};
+use smallsize_sim::{
+    BallTruth, FoulKind, MAX_WIRE_GAME_EVENTS, RefereeConfig, RefereeEventKind, SimCommand,
+    SimConfig, Simulator, Teleport,
+};
+use smallsize_types::{GoalSide, RefereeCommand, Stage, Team};
+
+fn fast_config() -> SimConfig {
+    let mut c = SimConfig::division_b();
+    c.referee.stop_duration = 0.5;
+    c.referee.prepare_duration = 0.5;
+    c.referee.placement_timeout = 1.0;
+    c.referee.grace_period = 0.5;
+    c.referee.restart_timeout = 3.0;
+    c.referee.half_duration = 60.0;
+    c.referee.half_time_break = 1.0;
+    c
+}
+
+fn run_until(sim: &mut Simulator, limit: f64, mut done: impl FnMut(&Simulator) -> bool) -> bool {
+    let end = sim.time() + limit;
+    while sim.time() < end {
+        sim.step();
+        if done(sim) {
+            return true;
+        }
+    }
+    false
+}
+
+fn rolling(p: Point2<f64>, v: Vector2<f64>) -> Teleport {
+    Teleport::Ball(BallTruth { velocity: v, roll_velocity: v, ..BallTruth::at_rest(p) })
+}
+
+fn start_play(sim: &mut Simulator) {
+    assert!(run_until(sim, 10.0, |s| s.referee().command == RefereeCommand::NormalStart));
+    sim.teleport(rolling(Point2::origin(), Vector2::new(0.0, 0.5))).unwrap();
+    assert!(run_until(sim, 1.0, |s| s.referee().ball_in_play));
+}
+
+/// The referee message as a team receives it: encoded, then decoded by the protocol
+/// crate's checked decoder (limits and required fields).
+fn on_the_wire(sim: &Simulator) -> wire::Referee {
+    let bytes = referee_to_wire(&sim.referee_message()).unwrap().encode_to_vec();
+    decode_referee(&bytes).expect("our referee message decodes")
+}
+
+fn of_type(r: &wire::Referee, t: Type) -> Vec<&wire::GameEvent> {
+    r.game_events.iter().filter(|e| e.r#type == Some(t as i32)).collect()
+}
+
+const BLUE: i32 = wire::Team::Blue as i32;
+const YELLOW: i32 = wire::Team::Yellow as i32;
+
+#[test]
+fn the_card_rules_are_the_rulebooks() {
+    let c = RefereeConfig::default();
+    assert_eq!(c.fouls_per_yellow_card, 3, "a yellow card for every third foul");
+    assert_eq!(c.yellow_card_duration, 120.0, "a yellow card lasts 120 s");
+    assert_eq!((c.blue_keeper, c.yellow_keeper), (0, 0));
+    assert_eq!(c.blue_side_first_half, GoalSide::NegativeX);
+    let bad = RefereeConfig { yellow_card_duration: 0.0, ..c };
+    assert!(bad.validate().is_err());
+}
+
+#[test]
+fn every_third_foul_is_a_yellow_card_that_runs_only_while_the_ball_is_in_play() {
+    let mut cfg = fast_config();
+    cfg.referee.stop_duration = 3.0;
+    let mut sim = Simulator::with_teams(cfg, 4, 6).unwrap();
+    // Three blue robots drive at 2 m/s during stop (the limit is 1.5 m/s).
+    for (id, vy) in [(1u8, 2.0), (2, -2.0), (3, 2.0)] {
+        sim.set_command(Team::Blue, id, &SimCommand::velocity(Vector2::new(0.0, vy), 0.0)).unwrap();
+    }
+    assert!(run_until(&mut sim, 1.5, |s| s.referee().blue_discipline.fouls >= 3));
+    for id in 1..=3 {
+        sim.set_command(Team::Blue, id, &SimCommand::stop()).unwrap();
+    }
+    let r = sim.referee().clone();
+    assert_eq!(r.blue_discipline.yellow_cards, 1);
+    assert_eq!(r.blue_discipline.yellow_card_times, vec![120.0]);
+    assert_eq!(r.yellow_discipline, Default::default(), "yellow did nothing");
+    let card = r.events.iter().find(|e| matches!(e.kind, RefereeEventKind::MultipleFouls { .. }));
+    let Some(RefereeEventKind::MultipleFouls { team, fouls }) = card.map(|e| &e.kind) else {
+        panic!("no card event in {:?}", r.events)
+    };
+    assert_eq!(*team, Team::Blue);
+    assert_eq!(fouls.len(), 3);
+    assert!(fouls.iter().all(|f| matches!(
+        f.kind,
+        RefereeEventKind::Foul(FoulKind::StopSpeed { team: Team::Blue, speed, .. }) if speed > 1.5
+    )));
+    // A carded team may field one robot fewer: six robots are one too many.
+    assert_eq!(r.max_robots(Team::Blue), 5);
+    assert_eq!(r.max_robots(Team::Yellow), 6);
+    sim.step();
+    assert!(matches!(
+        sim.referee().fouls.last().unwrap().kind,
+        FoulKind::TooManyRobots { team: Team::Blue, count: 6, max: 5 }
+    ));
+    assert_eq!(sim.referee().blue_discipline.fouls, 4);
+
+    // On the wire: counters, the card's time in µs, the events with their types.
+    let w = on_the_wire(&sim);
+    assert_eq!(w.blue.foul_counter, Some(4));
+    assert_eq!(w.blue.yellow_cards, 1);
+    assert_eq!(w.blue.yellow_card_times, vec![120_000_000]);
+    assert_eq!(w.blue.max_allowed_bots, Some(5));
+    assert_eq!((w.yellow.foul_counter, w.yellow.max_allowed_bots), (Some(0), Some(6)));
+    let fast = of_type(&w, Type::BotTooFastInStop);
+    assert_eq!(fast.len(), 3);
+    for e in &fast {
+        let Some(Event::BotTooFastInStop(f)) = &e.event else { panic!("{e:?}") };
+        assert_eq!(f.by_team, BLUE);
+        assert!(matches!(f.by_bot, Some(1..=3)));
+        assert!(f.speed.unwrap() > 1.5);
+        // Metres, as upstream's game events use: on the field, not millimetres.
+        let at = f.location.as_ref().unwrap();
+        assert!(at.x.abs() < 4.6 && at.y.abs() < 3.4, "{at:?}");
+        assert!(e.id.as_deref().is_some_and(|id| id.starts_with("smallsize-")));
+    }
+    let cards = of_type(&w, Type::MultipleFouls);
+    let Some(Event::MultipleFouls(m)) = &cards[0].event else { panic!() };
+    assert_eq!(m.by_team, BLUE);
+    assert_eq!(m.caused_game_events.len(), 3);
+    let too_many = of_type(&w, Type::TooManyRobots);
+    let Some(Event::TooManyRobots(t)) = &too_many[0].event else { panic!() };
+    assert_eq!((t.num_robots_allowed, t.num_robots_on_field), (Some(5), Some(6)));
+
+    // The card's clock stands during the stop and runs while the ball is in play.
+    run_until(&mut sim, 0.5, |_| false);
+    assert_eq!(sim.referee().blue_discipline.yellow_card_times, vec![120.0]);
+    start_play(&mut sim);
+    let t0 = sim.time();
+    let left0 = sim.referee().blue_discipline.yellow_card_times[0];
+    run_until(&mut sim, 2.0, |_| false);
+    assert!(sim.referee().ball_in_play);
+    let left = sim.referee().blue_discipline.yellow_card_times[0];
+    assert!((left0 - left - (sim.time() - t0)).abs() < 0.01, "{left0} → {left}");
+    // Once the game has continued, its list of game events starts afresh.
+    assert!(of_type(&on_the_wire(&sim), Type::BotTooFastInStop).is_empty());
+}
+
+#[test]
+fn a_card_ends_after_its_time_of_play() {
+    let mut cfg = fast_config();
+    cfg.referee.fouls_per_yellow_card = 1;
+    cfg.referee.yellow_card_duration = 1.0;
+    let mut sim = Simulator::with_teams(cfg, 5, 6).unwrap();
+    start_play(&mut sim);
+    // Yellow 3 touches the ball in its own defense area (+x): one foul, one card.
+    touch_ball(&mut sim, Team::Yellow, 3, Point2::new(4.0, 0.6));
+    assert!(run_until(&mut sim, 0.2, |s| s.referee().yellow_discipline.yellow_cards == 1));
+    assert_eq!(sim.referee().max_robots(Team::Yellow), 5);
+    // (More fouls may follow in the stop: six robots are one too many now.)
+    start_play_after_free_kick(&mut sim);
+    let in_play = sim.time();
+    assert!(run_until(&mut sim, 5.0, |s| s
+        .referee()
+        .yellow_discipline
+        .yellow_card_times
+        .is_empty()));
+    assert!(sim.time() - in_play > 0.9, "a card runs its second of play");
+    let d = &sim.referee().yellow_discipline;
+    assert_eq!(d.yellow_cards, d.fouls, "the count keeps every card, expired ones too");
+    assert_eq!(sim.referee().max_robots(Team::Yellow), 6);
+}
+
+/// Waits for the free kick and kicks it.
+fn start_play_after_free_kick(sim: &mut Simulator) {
+    assert!(run_until(sim, 10.0, |s| matches!(s.referee().command, RefereeCommand::DirectFree(_))));
+    let p = sim.referee().designated_position.unwrap();
+    sim.teleport(rolling(p, Vector2::new(0.0, 0.5))).unwrap();
+    assert!(run_until(sim, 1.0, |s| s.referee().ball_in_play));
+}
+
+/// Puts `team`'s robot `id` just behind the ball (on the −x side), the ball rolling away.
+fn touch_ball(sim: &mut Simulator, team: Team, id: u8, ball: Point2<f64>) {
+    let r = sim.config().physics.robot.radius + sim.config().physics.ball.radius;
+    sim.teleport(Teleport::Robot {
+        team,
+        id,
+        position: ball - Vector2::new(r - 0.002, 0.0),
+        orientation: std::f64::consts::PI,
+    })
+    .unwrap();
+    sim.teleport(rolling(ball, Vector2::new(0.3, 0.0))).unwrap();
+}
+
+#[test]
+fn goals_balls_out_and_placements_are_game_events() {
+    let mut sim = Simulator::with_teams(fast_config(), 6, 6).unwrap();
+    start_play(&mut sim);
+    // Into the positive goal: blue (defending −x) scores.
+    sim.teleport(rolling(Point2::new(4.4, 0.2), Vector2::new(1.0, 0.0))).unwrap();
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().score.blue == 1));
+    let w = on_the_wire(&sim);
+    let goal = of_type(&w, Type::Goal);
+    let Some(Event::Goal(g)) = &goal[0].event else { panic!("{w:?}") };
+    assert_eq!(g.by_team, BLUE);
+    assert!(g.location.as_ref().unwrap().x > 4.5);
+    // Nobody fetches the ball: the placement fails and says how far the ball was.
+    assert!(run_until(&mut sim, 3.0, |s| s.referee().yellow_discipline.placement_failures == 1));
+    let w = on_the_wire(&sim);
+    let failed = of_type(&w, Type::PlacementFailed);
+    let Some(Event::PlacementFailed(f)) = &failed[0].event else { panic!("{w:?}") };
+    assert_eq!(f.by_team, YELLOW);
+    assert!(f.remaining_distance.unwrap() > 4.0);
+    assert_eq!(w.yellow.ball_placement_failures, Some(1));
+    assert!(!of_type(&w, Type::Goal).is_empty(), "still the same stoppage");
+    start_play(&mut sim);
+    assert!(on_the_wire(&sim).game_events.is_empty(), "cleared when the game continued");
+
+    // Over the touch line (nobody touched it since the kickoff was forced).
+    sim.teleport(rolling(Point2::new(1.0, 2.9), Vector2::new(0.0, 2.0))).unwrap();
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::Stop));
+    let w = on_the_wire(&sim);
+    let out = of_type(&w, Type::BallLeftFieldTouchLine);
+    let Some(Event::BallLeftFieldTouchLine(b)) = &out[0].event else { panic!("{w:?}") };
+    assert!(b.location.as_ref().unwrap().y > 3.0);
+    // The placing team puts the ball on the spot itself: placement succeeded.
+    assert!(run_until(&mut sim, 1.0, |s| matches!(
+        s.referee().command,
+        RefereeCommand::BallPlacement(_)
+    )));
+    let p = sim.referee().designated_position.unwrap();
+    sim.teleport(Teleport::Ball(BallTruth::at_rest(p))).unwrap();
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::Stop));
+    let w = on_the_wire(&sim);
+    let placed = of_type(&w, Type::PlacementSucceeded);
+    let Some(Event::PlacementSucceeded(s)) = &placed[0].event else { panic!("{w:?}") };
+    assert!(s.precision.unwrap() < 0.01 && s.distance.unwrap() > 0.1);
+    start_play_after_free_kick(&mut sim);
+
+    // Over a goal line beside the goal.
+    sim.teleport(rolling(Point2::new(-4.4, 2.0), Vector2::new(-2.0, 0.0))).unwrap();
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().command == RefereeCommand::Stop));
+    assert_eq!(of_type(&on_the_wire(&sim), Type::BallLeftFieldGoalLine).len(), 1);
+}
+
+#[test]
+fn defense_area_fouls_name_the_robot_and_the_keeper_can_change() {
+    let mut cfg = fast_config();
+    cfg.referee.yellow_keeper = 4;
+    let mut sim = Simulator::with_teams(cfg, 7, 6).unwrap();
+    assert_eq!(on_the_wire(&sim).yellow.goalkeeper, 4);
+    assert_eq!(on_the_wire(&sim).blue.goalkeeper, 0);
+    start_play(&mut sim);
+    // Yellow (defending +x) 4 is the keeper: it may touch the ball in its area.
+    touch_ball(&mut sim, Team::Yellow, 4, Point2::new(4.0, -0.3));
+    run_until(&mut sim, 0.1, |_| false);
+    assert!(sim.referee().fouls.is_empty());
+    // The team makes robot 3 its keeper: now 4 may not, 3 may.
+    sim.set_keeper(Team::Yellow, 3).unwrap();
+    assert!(sim.set_keeper(Team::Yellow, 16).is_err());
+    assert_eq!(on_the_wire(&sim).yellow.goalkeeper, 3);
+    touch_ball(&mut sim, Team::Yellow, 3, Point2::new(4.0, 0.3));
+    run_until(&mut sim, 0.1, |_| false);
+    assert!(sim.referee().fouls.is_empty(), "{:?}", sim.referee().fouls);
+    touch_ball(&mut sim, Team::Yellow, 4, Point2::new(4.0, 0.6));
+    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
+    let w = on_the_wire(&sim);
+    let foul = of_type(&w, Type::DefenderInDefenseArea);
+    let Some(Event::DefenderInDefenseArea(d)) = &foul[0].event else { panic!("{w:?}") };
+    assert_eq!((d.by_team, d.by_bot), (YELLOW, Some(4)));
+    assert!((d.location.as_ref().unwrap().x - 3.9).abs() < 0.2);
+
+    // An attacker in the opponent's area.
+    let mut sim = Simulator::with_teams(fast_config(), 8, 6).unwrap();
+    start_play(&mut sim);
+    touch_ball(&mut sim, Team::Blue, 2, Point2::new(4.0, 0.6));
+    assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
+    let w = on_the_wire(&sim);
+    let foul = of_type(&w, Type::AttackerTouchedBallInDefenseArea);
+    let Some(Event::AttackerTouchedBallInDefenseArea(a)) = &foul[0].event else { panic!() };
+    assert_eq!((a.by_team, a.by_bot), (BLUE, Some(2)));
+    assert_eq!(w.blue.foul_counter, Some(1));
+}
+
+#[test]
+fn stop_distance_is_too_close_to_the_kick_point_or_interference_with_placement() {
+    let mut cfg = fast_config();
+    cfg.referee.stop_duration = 5.0;
+    let mut sim = Simulator::with_teams(cfg, 9, 6).unwrap();
+    sim.teleport(Teleport::Robot {
+        team: Team::Yellow,
+        id: 2,
+        position: Point2::new(0.3, 0.0),
+        orientation: 0.0,
+    })
+    .unwrap();
+    run_until(&mut sim, 1.0, |_| false);
+    let w = on_the_wire(&sim);
+    let close = of_type(&w, Type::DefenderTooCloseToKickPoint);
+    let Some(Event::DefenderTooCloseToKickPoint(d)) = &close[0].event else { panic!("{w:?}") };
+    assert_eq!((d.by_team, d.by_bot), (YELLOW, Some(2)));
+    assert!((d.distance.unwrap() - 0.21).abs() < 0.01);
+
+    // During the opponent's placement, the same distance interferes with the placement.
+    let mut sim = Simulator::with_teams(fast_config(), 10, 6).unwrap();
+    start_play(&mut sim);
+    sim.teleport(rolling(Point2::new(1.0, 2.9), Vector2::new(0.0, 2.0))).unwrap();
+    assert!(run_until(&mut sim, 2.0, |s| matches!(
+        s.referee().command,
+        RefereeCommand::BallPlacement(_)
+    )));
+    let RefereeCommand::BallPlacement(placing) = sim.referee().command else { unreachable!() };
+    let ball = sim.world().ball().position;
+    sim.teleport(Teleport::Robot {
+        team: placing.opponent(),
+        id: 1,
+        position: ball + Vector2::new(0.0, -0.3),
+        orientation: 0.0,
+    })
+    .unwrap();
+    run_until(&mut sim, 0.7, |_| false);
+    let w = on_the_wire(&sim);
+    let inter = of_type(&w, Type::BotInterferedPlacement);
+    let Some(Event::BotInterferedPlacement(i)) = &inter[0].event else { panic!("{w:?}") };
+    assert_eq!(i.by_bot, Some(1));
+}
+
+#[test]
+fn chosen_sides_switch_at_half_time_and_the_kickoff_rules_follow() {
+    let mut cfg = fast_config();
+    cfg.referee.blue_side_first_half = GoalSide::PositiveX;
+    cfg.referee.half_duration = 5.0;
+    let mut sim = Simulator::with_teams(cfg, 11, 6).unwrap();
+    assert_eq!(on_the_wire(&sim).blue_team_on_positive_half, Some(true));
+    // The kickoff formation is in the chosen halves: blue at +x facing −x.
+    for r in sim.world().robots() {
+        let sign = if r.team == Team::Blue { 1.0 } else { -1.0 };
+        assert!(sign * r.position.x > 0.0, "{r:?}");
+    }
+    run_until(&mut sim, 1.4, |_| false);
+    assert!(sim.referee().fouls.is_empty(), "the formation is legal: {:?}", sim.referee().fouls);
+    // Blue defends +x: a ball into the negative goal is blue's goal.
+    start_play(&mut sim);
+    sim.teleport(rolling(Point2::new(-4.4, 0.2), Vector2::new(-1.0, 0.0))).unwrap();
+    assert!(run_until(&mut sim, 1.0, |s| s.referee().score.blue == 1));
+    let w = on_the_wire(&sim);
+    let Some(Event::Goal(g)) = &of_type(&w, Type::Goal)[0].event else { panic!() };
+    assert_eq!(g.by_team, BLUE);
+
+    // Second half: the sides switch, on the wire too.
+    assert!(run_until(&mut sim, 6.0, |s| s.referee().stage == Stage::NormalSecondHalf));
+    assert_eq!(sim.referee().side_of(Team::Blue), GoalSide::NegativeX);
+    assert_eq!(on_the_wire(&sim).blue_team_on_positive_half, Some(false));
+    assert_eq!(sim.referee().next_command, Some(RefereeCommand::PrepareKickoff(Team::Yellow)));
+    // Every robot goes to its new half (mirrored), except blue 3 that stays behind.
+    let robots: Vec<_> = sim.world().robots().copied().collect();
+    for r in robots {
+        if (r.team, r.id) == (Team::Blue, 3) {
+            continue;
+        }
+        let mirrored = Point2::new(-r.position.x, r.position.y);
+        sim.teleport(Teleport::Robot {
+            team: r.team,
+            id: r.id,
+            position: mirrored,
+            orientation: std::f64::consts::PI - r.orientation,
+        })
+        .unwrap();
+    }
+    sim.teleport(Teleport::Ball(BallTruth::at_rest(Point2::origin()))).unwrap();
+    let before = sim.referee().fouls.len();
+    assert!(run_until(&mut sim, 3.0, |s| s.referee().fouls.len() > before));
+    let w = on_the_wire(&sim);
+    let Some(Event::UnsportingBehaviorMinor(u)) =
+        &of_type(&w, Type::UnsportingBehaviorMinor)[0].event
+    else {
+        panic!("{w:?}")
+    };
+    assert_eq!(u.by_team, BLUE);
+    assert!(u.reason.contains("robot 3"), "{}", u.reason);
+    assert!(run_until(&mut sim, 3.0, |s| s.referee().command == RefereeCommand::NormalStart));
+    let new: Vec<_> = sim.referee().fouls[before..].iter().map(|f| f.kind).collect();
+    assert_eq!(
+        new,
+        vec![FoulKind::KickoffPosition {
+            team: Team::Blue,
+            id: 3,
+            in_center_circle: false,
+            distance: match new.first() {
+                Some(FoulKind::KickoffPosition { distance, .. }) => *distance,
+                _ => f64::NAN,
+            },
+        }],
+        "only the robot left in the old half is out of position"
+    );
+}
+
+#[test]
+fn a_crowded_stoppage_keeps_the_newest_events_within_the_wire_limit() {
+    let mut cfg = fast_config();
+    cfg.referee.stop_duration = 5.0;
+    let mut sim = Simulator::with_teams(cfg, 12, 6).unwrap();
+    // Every robot within the stop distance of the ball: twelve fouls, four cards.
+    let robots: Vec<_> = sim.world().robots().map(|r| (r.team, r.id)).collect();
+    for (k, (team, id)) in robots.into_iter().enumerate() {
+        let a = k as f64 * std::f64::consts::TAU / 12.0;
+        let position = Point2::new(0.35 * a.cos(), 0.35 * a.sin());
+        sim.teleport(Teleport::Robot { team, id, position, orientation: 0.0 }).unwrap();
+    }
+    run_until(&mut sim, 1.0, |_| false);
+    let r = sim.referee();
+    assert!(r.fouls.len() >= 12, "{}", r.fouls.len());
+    assert_eq!(r.blue_discipline.yellow_cards + r.yellow_discipline.yellow_cards, 4);
+    let w = on_the_wire(&sim);
+    let total: usize = w
+        .game_events
+        .iter()
+        .map(|e| match &e.event {
+            Some(Event::MultipleFouls(m)) => 1 + m.caused_game_events.len(),
+            _ => 1,
+        })
+        .sum();
+    assert!(total <= MAX_WIRE_GAME_EVENTS, "{total} wire events");
+    let newest = format!("smallsize-{}", r.events.last().unwrap().id);
+    assert_eq!(w.game_events.last().unwrap().id.as_deref(), Some(newest.as_str()));
+}
