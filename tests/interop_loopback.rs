@@ -12,17 +12,17 @@
 //! killed when the test fails.
 #![allow(clippy::disallowed_methods)] // bounding waits on child processes needs the clock
 
+#[path = "support/children.rs"]
+mod children;
 #[path = "support/upstream_wire.rs"]
 mod upstream_wire;
 
 use std::collections::HashMap;
-use std::io::{BufRead, BufReader};
 use std::net::{SocketAddr, UdpSocket};
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc;
 use std::thread;
 use std::time::{Duration, Instant};
 
+use children::{Children, free_ports, spawn, wait_exit};
 use serde_json::Value;
 use smallsize_protocol::{decode_referee, decode_wrapper};
 
@@ -33,77 +33,6 @@ const SPEED: &str = "2";
 const PLAY_SECONDS: &str = "6";
 /// Upper bound on each test's waiting, s.
 const DEADLINE_S: u64 = 45;
-
-/// Children killed on drop (when the test fails half-way).
-struct Children(Vec<(String, Child)>);
-
-impl Drop for Children {
-    fn drop(&mut self) {
-        for (_, child) in &mut self.0 {
-            if matches!(child.try_wait(), Ok(None)) {
-                let _ = child.kill();
-                let _ = child.wait();
-            }
-        }
-    }
-}
-
-impl Children {
-    fn running(&mut self, i: usize) -> bool {
-        matches!(self.0[i].1.try_wait(), Ok(None))
-    }
-}
-
-/// A child's stderr lines, read by a thread; `ready` fires on the first line.
-struct Stderr {
-    ready: mpsc::Receiver<()>,
-    lines: thread::JoinHandle<Vec<String>>,
-}
-
-fn spawn(children: &mut Children, name: &str, args: &[String]) -> Stderr {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_smallsize"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap_or_else(|e| panic!("cannot start {name}: {e}"));
-    let stderr = child.stderr.take().expect("piped stderr");
-    let (tx, ready) = mpsc::channel();
-    let lines = thread::spawn(move || {
-        let mut lines = Vec::new();
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if lines.is_empty() {
-                let _ = tx.send(());
-            }
-            lines.push(line);
-        }
-        lines
-    });
-    children.0.push((name.to_string(), child));
-    Stderr { ready, lines }
-}
-
-fn free_ports(n: usize) -> Vec<u16> {
-    // Held together so that they are distinct, then released for the children.
-    let sockets: Vec<UdpSocket> =
-        (0..n).map(|_| UdpSocket::bind("127.0.0.1:0").expect("an ephemeral port")).collect();
-    sockets.iter().map(|s| s.local_addr().unwrap().port()).collect()
-}
-
-fn wait_exit(child: &mut Child, name: &str, deadline: Instant) -> String {
-    loop {
-        if let Some(status) = child.try_wait().expect("try_wait") {
-            let mut out = String::new();
-            if let Some(mut stdout) = child.stdout.take() {
-                std::io::Read::read_to_string(&mut stdout, &mut out).expect("stdout");
-            }
-            assert!(status.success(), "{name} failed with {status}; stdout: {out}");
-            return out;
-        }
-        assert!(Instant::now() < deadline, "{name} did not exit in time");
-        thread::sleep(Duration::from_millis(20));
-    }
-}
 
 fn summary(stdout: &str, name: &str) -> Value {
     let line = stdout.lines().rev().find(|l| l.starts_with('{')).unwrap_or_else(|| {
