@@ -22,8 +22,7 @@ use std::net::{SocketAddr, UdpSocket};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use children::{Children, free_ports, spawn, wait_exit};
-use serde_json::Value;
+use children::{Children, free_ports, spawn, strings, summary, u, wait_exit};
 use smallsize_protocol::{decode_referee, decode_wrapper};
 
 /// Server: simulated seconds and speed factor (7 s of wall time).
@@ -33,25 +32,6 @@ const SPEED: &str = "2";
 const PLAY_SECONDS: &str = "6";
 /// Upper bound on each test's waiting, s.
 const DEADLINE_S: u64 = 45;
-
-fn summary(stdout: &str, name: &str) -> Value {
-    let line = stdout.lines().rev().find(|l| l.starts_with('{')).unwrap_or_else(|| {
-        panic!("{name} printed no JSON summary; stdout: {stdout}");
-    });
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("{name}: bad summary {line}: {e}"))
-}
-
-fn u(v: &Value, path: &[&str]) -> u64 {
-    let mut x = v;
-    for p in path {
-        x = &x[*p];
-    }
-    x.as_u64().unwrap_or_else(|| panic!("{path:?} is not a count in {v}"))
-}
-
-fn strings(args: &[&str]) -> Vec<String> {
-    args.iter().map(|s| s.to_string()).collect()
-}
 
 fn local(port: u16) -> String {
     format!("127.0.0.1:{port}")

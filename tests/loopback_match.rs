@@ -14,7 +14,7 @@ use std::process::{Child, Command};
 use std::thread;
 use std::time::{Duration, Instant};
 
-use children::{Children, free_ports, spawn, wait_exit};
+use children::{Children, free_ports, spawn, strings, summary, u, wait_exit};
 use serde_json::Value;
 
 /// Simulated seconds the server runs, and its speed factor (≈ 4 s of wall time).
@@ -26,21 +26,6 @@ const PLAY_SECONDS: &str = "8";
 const JUNK: u64 = 50;
 /// Upper bound on the whole test's waiting, s.
 const DEADLINE_S: u64 = 40;
-
-fn summary(stdout: &str, name: &str) -> Value {
-    let line = stdout.lines().rev().find(|l| l.starts_with('{')).unwrap_or_else(|| {
-        panic!("{name} printed no JSON summary; stdout: {stdout}");
-    });
-    serde_json::from_str(line).unwrap_or_else(|e| panic!("{name}: bad summary {line}: {e}"))
-}
-
-fn u(v: &Value, path: &[&str]) -> u64 {
-    let mut x = v;
-    for p in path {
-        x = &x[*p];
-    }
-    x.as_u64().unwrap_or_else(|| panic!("{path:?} is not a count in {v}"))
-}
 
 #[test]
 fn sim_server_and_two_players_play_over_loopback_udp() {
@@ -171,10 +156,6 @@ fn sim_server_and_two_players_play_over_loopback_udp() {
     // Status lines were printed while it ran.
     assert!(server_stderr.iter().any(|l| l.contains("t=")), "{server_stderr:?}");
     assert!(player_stderr.iter().all(|l| l.iter().any(|l| l.contains("ticks"))));
-}
-
-fn strings(args: &[&str]) -> Vec<String> {
-    args.iter().map(|s| s.to_string()).collect()
 }
 
 #[test]

@@ -10,6 +10,8 @@ use std::sync::mpsc;
 use std::thread;
 use std::time::{Duration, Instant};
 
+use serde_json::Value;
+
 /// Children killed on drop (when the test fails half-way).
 pub struct Children(pub Vec<(String, Child)>);
 
@@ -79,4 +81,26 @@ pub fn wait_exit(child: &mut Child, name: &str, deadline: Instant) -> String {
         assert!(Instant::now() < deadline, "{name} did not exit in time");
         thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// The last JSON line a child printed on stdout (its summary).
+pub fn summary(stdout: &str, name: &str) -> Value {
+    let line = stdout.lines().rev().find(|l| l.starts_with('{')).unwrap_or_else(|| {
+        panic!("{name} printed no JSON summary; stdout: {stdout}");
+    });
+    serde_json::from_str(line).unwrap_or_else(|e| panic!("{name}: bad summary {line}: {e}"))
+}
+
+/// The count at `path` in `v`.
+pub fn u(v: &Value, path: &[&str]) -> u64 {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x.as_u64().unwrap_or_else(|| panic!("{path:?} is not a count in {v}"))
+}
+
+/// Owned copies of `args`.
+pub fn strings(args: &[&str]) -> Vec<String> {
+    args.iter().map(|s| s.to_string()).collect()
 }
