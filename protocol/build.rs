@@ -24,6 +24,8 @@ const PROTOS: &[&str] = &[
     "grSim_Commands.proto",
     "grSim_Replacement.proto",
     "grSim_Packet.proto",
+    "ssl_gc_rcon.proto",
+    "ssl_gc_rcon_team.proto",
 ];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

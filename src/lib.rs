@@ -5,6 +5,7 @@
 
 pub mod clock;
 pub mod game;
+pub mod gc_team;
 pub mod live;
 pub mod log;
 pub mod net;

@@ -179,10 +179,15 @@ struct SimServerArgs {
     /// (grSim's own is 20011); off unless given.
     #[arg(long)]
     grsim_port: Option<u16>,
-    /// Keeper id of the blue team (no team command changes it during the match).
+    /// Serve the game controller's team connection (TCP: registration, keeper changes by
+    /// `desired_keeper`) on this port (the game controller's own is 10008); off unless
+    /// given.
+    #[arg(long)]
+    team_port: Option<u16>,
+    /// Keeper id of the blue team at the start (a team may change it through `--team-port`).
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=15))]
     blue_keeper: u8,
-    /// Keeper id of the yellow team (no team command changes it during the match).
+    /// Keeper id of the yellow team at the start (a team may change it through `--team-port`).
     #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u8).range(0..=15))]
     yellow_keeper: u8,
     /// The half blue defends in the first half; the sides switch at half time.
@@ -488,6 +493,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     yellow_port: a.yellow_port,
                     control_port: a.control_port,
                     grsim_port: a.grsim_port,
+                    team_port: a.team_port,
                     blue_keeper: a.blue_keeper,
                     yellow_keeper: a.yellow_keeper,
                     blue_side: match a.blue_side {

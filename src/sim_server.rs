@@ -10,6 +10,9 @@
 //!   `RobotControlResponse` (errors, dribbler contact) to the sender.
 //! - Simulator control: `SimulatorCommand` on the control port (ball and robot teleports,
 //!   simulation speed), answered with a `SimulatorResponse`.
+//! - The game controller's team connection (`--team-port`, TCP, off by default; the game
+//!   controller's own is 10008): a team registers and may change its keeper
+//!   (`desired_keeper`), see [`crate::gc_team`].
 //! - Legacy grSim commands (`--grsim-port`, off by default; grSim itself listens on 20011):
 //!   `grSim_Packet` for either team (`isteamyellow` selects it), `veltangent` / `velnormal`
 //!   / `velangular` the robot-frame forward, leftward (m/s) and turn rate (rad/s),
@@ -58,6 +61,7 @@ use smallsize_types::{GoalSide, Stage, Team};
 
 use crate::clock::MonotonicClock;
 use crate::game::Division;
+use crate::gc_team::{TeamPort, TeamPortCounts};
 use crate::net::{MAX_DATAGRAM, bind_receiver, bind_sender};
 
 /// Datagrams read from one socket per loop pass at most (the rest wait for the next pass,
@@ -99,6 +103,9 @@ pub struct ServerOptions {
     pub control_port: u16,
     /// Legacy grSim command port (`grSim_Packet`), if served.
     pub grsim_port: Option<u16>,
+    /// TCP port of the game controller's team connection (registration, keeper changes),
+    /// if served (the game controller's own is 10008).
+    pub team_port: Option<u16>,
     /// Keeper id of the blue team.
     pub blue_keeper: u8,
     /// Keeper id of the yellow team.
@@ -180,6 +187,8 @@ pub struct ServerSummary {
     pub sim_malformed: u64,
     /// The legacy grSim port.
     pub grsim: GrSimCounts,
+    /// The game controller's team connections.
+    pub team_port: TeamPortCounts,
     /// Score of blue and yellow.
     pub score: (u32, u32),
     /// Fouls of blue and yellow.
@@ -226,6 +235,12 @@ impl ServerSummary {
                 "replacements": self.grsim.replacements,
                 "replacements_refused": self.grsim.replacements_refused,
                 "malformed": self.grsim.malformed,
+            },
+            "team_port": {
+                "connections": self.team_port.connections,
+                "accepted": self.team_port.accepted,
+                "rejected": self.team_port.rejected,
+                "keeper_changes": self.team_port.keeper_changes,
             },
             "score": {"blue": self.score.0, "yellow": self.score.1},
             "fouls": {"blue": self.fouls.0, "yellow": self.fouls.1},
@@ -732,8 +747,15 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
         .map(|port| bind_port(options.bind, port, options.interface))
         .transpose()?;
     let sender = bind_sender(options.interface).context("cannot open the sending socket")?;
+    let mut team_port = options
+        .team_port
+        .map(|port| TeamPort::bind(SocketAddrV4::new(options.bind, port)))
+        .transpose()?;
     let grsim_addr = match &grsim {
         Some(s) => format!(", grSim commands {}", s.local_addr()?),
+        None => String::new(),
+    } + &match &team_port {
+        Some(t) => format!(", team connections (TCP) {}", t.local_addr()?),
         None => String::new(),
     };
     eprintln!(
@@ -792,6 +814,11 @@ pub fn run(options: ServerOptions, stop: &AtomicBool) -> Result<ServerSummary> {
                 let Some((bytes, _)) = try_recv(socket, &mut buf)? else { break };
                 server.grsim_packet(bytes);
             }
+        }
+        if let Some(port) = &mut team_port {
+            let sim = &mut server.sim;
+            port.poll(&mut |team, id| sim.set_keeper(team, id).map_err(|e| e.to_string()));
+            server.summary.team_port = port.counts;
         }
         // Step the simulation up to the paced time.
         let target = pacing.target().min(end);
@@ -1127,6 +1154,7 @@ mod tests {
             yellow_port: 0,
             control_port: 0,
             grsim_port: None,
+            team_port: None,
             blue_keeper: 0,
             yellow_keeper: 0,
             blue_side: GoalSide::NegativeX,

@@ -557,3 +557,107 @@ fn the_hand_written_layouts_agree_with_themselves() {
     assert_eq!((read[0].veltangent, read[0].velnormal, read[0].velangular), (1.0, 0.25, -0.5));
     assert!(read[0].spinner);
 }
+
+/// One varint-delimited message of the game controller's team protocol, read with
+/// upstream's field numbers (ssl-game-controller `proto/rcon/ssl_gc_rcon.proto`):
+/// `ControllerToTeam.controller_reply` = 1, `ControllerReply.status_code` = 1 (OK = 1,
+/// REJECTED = 2).
+fn read_reply(stream: &mut std::net::TcpStream) -> u64 {
+    use std::io::Read;
+    let mut byte = [0u8; 1];
+    let (mut len, mut shift) = (0usize, 0);
+    loop {
+        stream.read_exact(&mut byte).expect("a reply");
+        len |= usize::from(byte[0] & 0x7f) << shift;
+        shift += 7;
+        if byte[0] & 0x80 == 0 {
+            break;
+        }
+    }
+    let mut msg = vec![0u8; len];
+    stream.read_exact(&mut msg).expect("the whole reply");
+    // 0x0a = field 1, length-delimited: the ControllerReply; inside, 0x08 = status_code.
+    assert_eq!(msg.first(), Some(&0x0a), "a controller_reply: {msg:?}");
+    let inner = &msg[2..];
+    assert_eq!(inner.first(), Some(&0x08), "a status code: {msg:?}");
+    u64::from(inner[1])
+}
+
+/// `TeamRegistration { team_name = 1, team = 3 }` and `TeamToController { desired_keeper
+/// = 2 }`, written byte by byte from upstream's field numbers, each with its varint length.
+fn delimited(body: &[u8]) -> Vec<u8> {
+    let mut out = vec![u8::try_from(body.len()).unwrap()];
+    out.extend_from_slice(body);
+    out
+}
+
+#[test]
+fn a_team_changes_its_keeper_through_the_game_controllers_team_port() {
+    use std::io::Write;
+    let deadline = Instant::now() + Duration::from_secs(DEADLINE_S);
+    let p = free_ports(5);
+    let team_port = {
+        let l = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        l.local_addr().unwrap().port()
+    };
+    let referee = socket(Some(Duration::from_millis(200)));
+    let mut children = Children(Vec::new());
+    let server = spawn(
+        &mut children,
+        "sim-server",
+        &strings(&[
+            "sim-server",
+            "--speed",
+            "1",
+            "--duration",
+            "20",
+            "--vision",
+            &local(p[0]),
+            "--referee",
+            &local(referee.local_addr().unwrap().port()),
+            "--bind",
+            "127.0.0.1",
+            "--blue-port",
+            &p[1].to_string(),
+            "--yellow-port",
+            &p[2].to_string(),
+            "--control-port",
+            &p[3].to_string(),
+            "--team-port",
+            &team_port.to_string(),
+        ]),
+    );
+    server.ready.recv_timeout(Duration::from_secs(20)).expect("sim-server starts");
+    let mut stream = loop {
+        match std::net::TcpStream::connect(("127.0.0.1", team_port)) {
+            Ok(s) => break s,
+            Err(_) if Instant::now() < deadline => thread::sleep(Duration::from_millis(50)),
+            Err(e) => panic!("cannot connect to the team port: {e}"),
+        }
+    };
+    stream.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    assert_eq!(read_reply(&mut stream), 1, "the controller's greeting");
+    // TeamRegistration: team_name "blue" (1), team = BLUE (3 = 2).
+    let registration = [0x0a, 4, b'b', b'l', b'u', b'e', 0x18, 2];
+    stream.write_all(&delimited(&registration)).unwrap();
+    assert_eq!(read_reply(&mut stream), 1, "registration accepted");
+    // TeamToController.desired_keeper (2) = 3, then an impossible 40.
+    stream.write_all(&delimited(&[0x10, 3])).unwrap();
+    assert_eq!(read_reply(&mut stream), 1, "keeper 3 accepted");
+    stream.write_all(&delimited(&[0x10, 40])).unwrap();
+    assert_eq!(read_reply(&mut stream), 2, "keeper 40 rejected");
+    // The referee now names robot 3 as blue's keeper.
+    let mut buf = vec![0u8; 65536];
+    let keeper = loop {
+        assert!(Instant::now() < deadline, "no referee message names the new keeper");
+        let Ok(n) = referee.recv(&mut buf) else { continue };
+        if let Ok(r) = decode_referee(&buf[..n])
+            && r.blue.goalkeeper == 3
+        {
+            break r.blue.goalkeeper;
+        }
+    };
+    assert_eq!(keeper, 3);
+    drop(stream);
+    let _ = children.0[0].1.kill();
+}

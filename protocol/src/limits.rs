@@ -412,6 +412,8 @@ static REFEREE: Schema = Schema {
 static ANY: Schema = Schema { fields: &[(1, Rule::Text), (2, Rule::Text)] };
 static ROBOT_FEEDBACK: Schema =
     Schema { fields: &[(3, Rule::Bytes(Repeated::FeedbackCustomBytes, &ANY))] };
+/// The game controller's team connection: no repeated fields; its strings once each.
+static RCON: Schema = Schema { fields: &[(1, Rule::Text)] };
 /// `SimulatorError`: `code` (1), `message` (2).
 static SIMULATOR_ERROR: Schema = Schema { fields: &[(1, Rule::Text), (2, Rule::Text)] };
 static ROBOT_CONTROL_RESPONSE: Schema = Schema {
@@ -488,6 +490,9 @@ bounded! {
     wire::GrSimPacket => "grSim_Packet", GRSIM_PACKET;
     wire::SimulationSyncRequest => "SimulationSyncRequest", SYNC_REQUEST;
     wire::SimulationSyncResponse => "SimulationSyncResponse", SYNC_RESPONSE;
+    wire::TeamRegistration => "TeamRegistration", RCON;
+    wire::TeamToController => "TeamToController", RCON;
+    wire::ControllerToTeam => "ControllerToTeam", RCON;
 }
 
 /// Deepest nesting the walk follows (prost's recursion limit).

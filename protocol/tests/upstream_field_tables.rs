@@ -55,6 +55,8 @@ const UPSTREAM: &[(&str, &[Field], &[Value])] = &[
     ("grSim_Commands.proto", GRSIM_COMMANDS, &[]),
     ("grSim_Replacement.proto", GRSIM_REPLACEMENT, &[]),
     ("grSim_Packet.proto", GRSIM_PACKET, &[]),
+    ("ssl_gc_rcon.proto", GC_RCON, GC_RCON_ENUMS),
+    ("ssl_gc_rcon_team.proto", GC_RCON_TEAM, GC_RCON_TEAM_ENUMS),
 ];
 
 /// Upstream messages or enums whose name we spell differently: (upstream, ours, reason).
@@ -133,6 +135,7 @@ const ALLOWED_EXTRA_VALUES: &[(&str, &str, i32, &str)] = &[];
 
 /// Numbers upstream reserves: (message, numbers). No field of ours may take them.
 const UPSTREAM_RESERVED: &[(&str, &[u32])] = &[
+    ("ControllerToTeam", &[2]),
     // RoboCup-SSL/ssl-game-controller proto/state/ssl_gc_referee_message.proto
     //   @ 8c312d9d42c82074f50addbd8a42ab62a10eaf32
     ("Referee", &[11, 13, 14]),
@@ -1397,3 +1400,46 @@ fn every_message_and_enum_of_ours_is_upstream_or_listed() {
     }
     report("types of ours are neither upstream's nor listed", &problems);
 }
+
+// RoboCup-SSL/ssl-game-controller proto/rcon/ssl_gc_rcon.proto
+//   @ 671c2937cfb1c3e89d45d59c750f7f3c3ac41e53.
+#[rustfmt::skip]
+const GC_RCON: &[Field] = &[
+    ("ControllerReply", 1, "status_code",  "enum ControllerReply.StatusCode",   "optional"),
+    ("ControllerReply", 2, "reason",       "string",                            "optional"),
+    ("ControllerReply", 3, "next_token",   "string",                            "optional"),
+    ("ControllerReply", 4, "verification", "enum ControllerReply.Verification", "optional"),
+    ("Signature",       1, "token",        "string",                            "required"),
+    ("Signature",       2, "pkcs1v15",     "bytes",                             "required"),
+];
+
+#[rustfmt::skip]
+const GC_RCON_ENUMS: &[Value] = &[
+    ("ControllerReply.StatusCode",   "UNKNOWN_STATUS_CODE",  0),
+    ("ControllerReply.StatusCode",   "OK",                   1),
+    ("ControllerReply.StatusCode",   "REJECTED",             2),
+    ("ControllerReply.Verification", "UNKNOWN_VERIFICATION", 0),
+    ("ControllerReply.Verification", "VERIFIED",             1),
+    ("ControllerReply.Verification", "UNVERIFIED",           2),
+];
+
+// RoboCup-SSL/ssl-game-controller proto/rcon/ssl_gc_rcon_team.proto
+//   @ 671c2937cfb1c3e89d45d59c750f7f3c3ac41e53 (ControllerToTeam reserves 2).
+#[rustfmt::skip]
+const GC_RCON_TEAM: &[Field] = &[
+    ("TeamRegistration", 1, "team_name",        "string",                 "required"),
+    ("TeamRegistration", 2, "signature",        "message Signature",      "optional"),
+    ("TeamRegistration", 3, "team",             "enum Team",              "optional"),
+    ("TeamToController", 1, "signature",        "message Signature",      "optional"),
+    ("TeamToController", 2, "desired_keeper",   "int32",                  "oneof msg"),
+    ("TeamToController", 3, "advantage_choice", "enum AdvantageChoice",   "oneof msg"),
+    ("TeamToController", 4, "substitute_bot",   "bool",                   "oneof msg"),
+    ("TeamToController", 5, "ping",             "bool",                   "oneof msg"),
+    ("ControllerToTeam", 1, "controller_reply", "message ControllerReply", "oneof msg"),
+];
+
+#[rustfmt::skip]
+const GC_RCON_TEAM_ENUMS: &[Value] = &[
+    ("AdvantageChoice", "STOP",     0),
+    ("AdvantageChoice", "CONTINUE", 1),
+];
