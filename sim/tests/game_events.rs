@@ -4,48 +4,19 @@
 //! keepers, chosen sides and the switch at half time, all through the wire `Referee`
 //! message decoded by the protocol crate.
 
+mod support;
+
+use support::{fast_config, rolling, run_until, start_play};
+
 use nalgebra::{Point2, Vector2};
 use prost::Message;
 use smallsize_protocol::wire::{self, game_event::Event, game_event::Type};
 use smallsize_protocol::{decode_referee, referee_to_wire};
 use smallsize_sim::{
     BallTruth, FoulKind, MAX_WIRE_GAME_EVENTS, RefereeConfig, RefereeEventKind, SimCommand,
-    SimConfig, Simulator, Teleport,
+    Simulator, Teleport,
 };
 use smallsize_types::{GoalSide, RefereeCommand, Stage, Team};
-
-fn fast_config() -> SimConfig {
-    let mut c = SimConfig::division_b();
-    c.referee.stop_duration = 0.5;
-    c.referee.prepare_duration = 0.5;
-    c.referee.placement_timeout = 1.0;
-    c.referee.grace_period = 0.5;
-    c.referee.restart_timeout = 3.0;
-    c.referee.half_duration = 60.0;
-    c.referee.half_time_break = 1.0;
-    c
-}
-
-fn run_until(sim: &mut Simulator, limit: f64, mut done: impl FnMut(&Simulator) -> bool) -> bool {
-    let end = sim.time() + limit;
-    while sim.time() < end {
-        sim.step();
-        if done(sim) {
-            return true;
-        }
-    }
-    false
-}
-
-fn rolling(p: Point2<f64>, v: Vector2<f64>) -> Teleport {
-    Teleport::Ball(BallTruth { velocity: v, roll_velocity: v, ..BallTruth::at_rest(p) })
-}
-
-fn start_play(sim: &mut Simulator) {
-    assert!(run_until(sim, 10.0, |s| s.referee().command == RefereeCommand::NormalStart));
-    sim.teleport(rolling(Point2::origin(), Vector2::new(0.0, 0.5))).unwrap();
-    assert!(run_until(sim, 1.0, |s| s.referee().ball_in_play));
-}
 
 /// The referee message as a team receives it: encoded, then decoded by the protocol
 /// crate's checked decoder (limits and required fields).
@@ -139,7 +110,7 @@ fn every_third_foul_is_a_yellow_card_that_runs_only_while_the_ball_is_in_play() 
     // The card's clock stands during the stop and runs while the ball is in play.
     run_until(&mut sim, 0.5, |_| false);
     assert_eq!(sim.referee().blue_discipline.yellow_card_times, vec![120.0]);
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     let t0 = sim.time();
     let left0 = sim.referee().blue_discipline.yellow_card_times[0];
     run_until(&mut sim, 2.0, |_| false);
@@ -156,7 +127,7 @@ fn a_card_ends_after_its_time_of_play() {
     cfg.referee.fouls_per_yellow_card = 1;
     cfg.referee.yellow_card_duration = 1.0;
     let mut sim = Simulator::with_teams(cfg, 5, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     // Yellow 3 touches the ball in its own defense area (+x): one foul, one card.
     touch_ball(&mut sim, Team::Yellow, 3, Point2::new(4.0, 0.6));
     assert!(run_until(&mut sim, 0.2, |s| s.referee().yellow_discipline.yellow_cards == 1));
@@ -199,7 +170,7 @@ fn touch_ball(sim: &mut Simulator, team: Team, id: u8, ball: Point2<f64>) {
 #[test]
 fn goals_balls_out_and_placements_are_game_events() {
     let mut sim = Simulator::with_teams(fast_config(), 6, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     // Into the positive goal: blue (defending −x) scores.
     sim.teleport(rolling(Point2::new(4.4, 0.2), Vector2::new(1.0, 0.0))).unwrap();
     assert!(run_until(&mut sim, 1.0, |s| s.referee().score.blue == 1));
@@ -217,7 +188,7 @@ fn goals_balls_out_and_placements_are_game_events() {
     assert!(f.remaining_distance.unwrap() > 4.0);
     assert_eq!(w.yellow.ball_placement_failures, Some(1));
     assert!(!of_type(&w, Type::Goal).is_empty(), "still the same stoppage");
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     assert!(on_the_wire(&sim).game_events.is_empty(), "cleared when the game continued");
 
     // Over the touch line (nobody touched it since the kickoff was forced).
@@ -254,7 +225,7 @@ fn defense_area_fouls_name_the_robot_and_the_keeper_can_change() {
     let mut sim = Simulator::with_teams(cfg, 7, 6).unwrap();
     assert_eq!(on_the_wire(&sim).yellow.goalkeeper, 4);
     assert_eq!(on_the_wire(&sim).blue.goalkeeper, 0);
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     // Yellow (defending +x) 4 is the keeper: it may touch the ball in its area.
     touch_ball(&mut sim, Team::Yellow, 4, Point2::new(4.0, -0.3));
     run_until(&mut sim, 0.1, |_| false);
@@ -276,7 +247,7 @@ fn defense_area_fouls_name_the_robot_and_the_keeper_can_change() {
 
     // An attacker in the opponent's area.
     let mut sim = Simulator::with_teams(fast_config(), 8, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     touch_ball(&mut sim, Team::Blue, 2, Point2::new(4.0, 0.6));
     assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
     let w = on_the_wire(&sim);
@@ -307,7 +278,7 @@ fn stop_distance_is_too_close_to_the_kick_point_or_interference_with_placement()
 
     // During the opponent's placement, the same distance interferes with the placement.
     let mut sim = Simulator::with_teams(fast_config(), 10, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     sim.teleport(rolling(Point2::new(1.0, 2.9), Vector2::new(0.0, 2.0))).unwrap();
     assert!(run_until(&mut sim, 2.0, |s| matches!(
         s.referee().command,
@@ -344,7 +315,7 @@ fn chosen_sides_switch_at_half_time_and_the_kickoff_rules_follow() {
     run_until(&mut sim, 1.4, |_| false);
     assert!(sim.referee().fouls.is_empty(), "the formation is legal: {:?}", sim.referee().fouls);
     // Blue defends +x: a ball into the negative goal is blue's goal.
-    start_play(&mut sim);
+    start_play(&mut sim, 10.0);
     sim.teleport(rolling(Point2::new(-4.4, 0.2), Vector2::new(-1.0, 0.0))).unwrap();
     assert!(run_until(&mut sim, 1.0, |s| s.referee().score.blue == 1));
     let w = on_the_wire(&sim);

@@ -3,46 +3,15 @@
 
 mod common;
 
+mod support;
+
+use support::{fast_config, rolling, run_until, start_play};
+
 use nalgebra::{Point2, Vector2};
 use smallsize_sim::{
-    BallTruth, FoulKind, RobotTruth, SimCommand, SimConfig, Simulator, Teleport, in_defense_box,
-    in_field,
+    BallTruth, FoulKind, RobotTruth, SimCommand, Simulator, Teleport, in_defense_box, in_field,
 };
 use smallsize_types::{GoalSide, RefereeCommand, Stage, Team};
-
-fn fast_config() -> SimConfig {
-    let mut c = SimConfig::division_b();
-    c.referee.stop_duration = 0.5;
-    c.referee.prepare_duration = 0.5;
-    c.referee.placement_timeout = 1.0;
-    c.referee.grace_period = 0.5;
-    c.referee.restart_timeout = 3.0;
-    c.referee.half_duration = 60.0;
-    c.referee.half_time_break = 1.0;
-    c
-}
-
-/// Steps until `done` holds (true) or `limit` simulated seconds pass (false).
-fn run_until(sim: &mut Simulator, limit: f64, mut done: impl FnMut(&Simulator) -> bool) -> bool {
-    let end = sim.time() + limit;
-    while sim.time() < end {
-        sim.step();
-        if done(sim) {
-            return true;
-        }
-    }
-    false
-}
-
-fn rolling(p: Point2<f64>, v: Vector2<f64>) -> Teleport {
-    Teleport::Ball(BallTruth { velocity: v, roll_velocity: v, ..BallTruth::at_rest(p) })
-}
-
-fn start_play(sim: &mut Simulator) {
-    assert!(run_until(sim, 5.0, |s| s.referee().command == RefereeCommand::NormalStart));
-    sim.teleport(rolling(Point2::origin(), Vector2::new(0.0, 0.5))).unwrap();
-    assert!(run_until(sim, 1.0, |s| s.referee().ball_in_play));
-}
 
 #[test]
 fn kickoff_goal_and_kickoff_for_the_conceding_team() {
@@ -51,7 +20,7 @@ fn kickoff_goal_and_kickoff_for_the_conceding_team() {
     assert_eq!(sim.referee().next_command, Some(RefereeCommand::PrepareKickoff(Team::Blue)));
     assert!(run_until(&mut sim, 2.0, |s| s.referee().command
         == RefereeCommand::PrepareKickoff(Team::Blue)));
-    start_play(&mut sim);
+    start_play(&mut sim, 5.0);
     // Blue defends the negative half, so a ball into the positive goal is Blue's goal.
     assert_eq!(sim.referee().side_of(Team::Blue), GoalSide::NegativeX);
     sim.teleport(rolling(Point2::new(4.4, 0.2), Vector2::new(1.0, 0.0))).unwrap();
@@ -77,7 +46,7 @@ fn kickoff_goal_and_kickoff_for_the_conceding_team() {
 #[test]
 fn ball_out_gives_a_free_kick_to_the_other_team_after_placement() {
     let mut sim = Simulator::with_teams(fast_config(), 2, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 5.0);
     // Blue 3 pushes the ball over the left touch line.
     let r = sim.config().physics.robot.radius + sim.config().physics.ball.radius;
     sim.teleport(Teleport::Robot {
@@ -185,7 +154,7 @@ fn touch_ball(sim: &mut Simulator, team: Team, id: u8, ball: Point2<f64>) {
 #[test]
 fn defense_area_touches_are_fouls_with_a_free_kick_outside() {
     let mut sim = Simulator::with_teams(fast_config(), 5, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 5.0);
     // Blue attacks the positive goal; Blue 2 inside the positive defense area.
     touch_ball(&mut sim, Team::Blue, 2, Point2::new(4.0, 0.6));
     assert!(run_until(&mut sim, 0.1, |s| s.referee().command == RefereeCommand::Stop));
@@ -200,7 +169,7 @@ fn defense_area_touches_are_fouls_with_a_free_kick_outside() {
     assert!(!in_defense_box(&field, GoalSide::PositiveX, p, 0.19) && in_field(&field, p), "{p}");
 
     let mut sim = Simulator::with_teams(fast_config(), 6, 6).unwrap();
-    start_play(&mut sim);
+    start_play(&mut sim, 5.0);
     // The yellow keeper may touch in its own area; Yellow 3 may not.
     touch_ball(&mut sim, Team::Yellow, 0, Point2::new(4.0, -0.3));
     run_until(&mut sim, 0.1, |_| false);
@@ -300,7 +269,7 @@ proptest::proptest! {
         along in -0.95f64..0.95, line in 0usize..4, yellow in proptest::bool::ANY, id in 1u8..6,
     ) {
         let mut sim = Simulator::with_teams(fast_config(), 8, 6).unwrap();
-        start_play(&mut sim);
+        start_play(&mut sim, 5.0);
         let field = sim.config().field;
         let (hl, hw) = (field.length() / 2.0, field.width() / 2.0);
         // a point 0.1 m inside one of the four lines (avoiding the goal mouths) and outward
